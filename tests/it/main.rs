@@ -1,0 +1,4 @@
+//! Workspace-level integration tests: properties that span several crates.
+
+mod signals;
+mod urdf;
