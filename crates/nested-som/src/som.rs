@@ -1,0 +1,469 @@
+//! The nested map: weights in contiguous per-level arrays, level-by-level winner search and the
+//! hierarchical adaptation rule.
+
+use rand::{Rng, RngExt};
+
+use crate::{HierarchySpec, Lattice, LevelSpec, MAX_DEPTH, SpecError};
+
+/// One level's state: its lattice and the weights of all its nodes.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Level {
+    pub(crate) spec: LevelSpec,
+    pub(crate) lattice: Lattice,
+    /// Number of nodes at this level in the whole hierarchy (product of the lattice sizes of
+    /// this level and all above).
+    pub(crate) nodes: usize,
+    /// `nodes * input_len` weights; node `i` at `weights[i*len..(i+1)*len]`. Node `i`'s
+    /// parent is `i / lattice.size()`, its local index `i % lattice.size()`.
+    pub(crate) weights: Vec<f64>,
+}
+
+impl Level {
+    pub(crate) fn input_len(&self) -> usize {
+        self.spec.input.len()
+    }
+
+    pub(crate) fn weight(&self, node: usize) -> &[f64] {
+        let len = self.input_len();
+        &self.weights[node * len..(node + 1) * len]
+    }
+}
+
+/// A Kohonen map nested to any depth: a lattice whose every node holds a lattice, whose every
+/// node holds a lattice, and so on. Depth 1 is a plain SOM.
+///
+/// Nodes of level `k` are numbered `parent * size_k + local`, so the leaves (the nodes of the
+/// last level) have stable indices `0..leaf_count()` that other crates can use for per-leaf
+/// outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NestedSom {
+    /// Dimension of the input vectors.
+    pub(crate) input_dim: usize,
+    /// Levels top first; at least one, at most [`MAX_DEPTH`].
+    pub(crate) levels: Vec<Level>,
+    /// Neighbourhood weights below this are skipped in adaptation (0: exact).
+    pub(crate) cutoff: f64,
+}
+
+/// The winner of a level-by-level search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Winner {
+    /// Local index of the winning unit in its lattice, per level.
+    path: [u32; MAX_DEPTH],
+    /// Global node index of the winning unit, per level.
+    nodes: [u32; MAX_DEPTH],
+    /// Number of levels.
+    depth: u8,
+}
+
+impl Winner {
+    /// Local indices of the winning units, top level first.
+    #[must_use]
+    pub fn path(&self) -> &[u32] {
+        &self.path[..self.depth as usize]
+    }
+
+    /// Global node index of the winner at each level, top first.
+    #[must_use]
+    pub fn nodes(&self) -> &[u32] {
+        &self.nodes[..self.depth as usize]
+    }
+
+    /// Index of the winning leaf.
+    #[must_use]
+    pub fn leaf(&self) -> usize {
+        self.nodes[self.depth as usize - 1] as usize
+    }
+
+    /// Global node index of the winner at `level`.
+    #[must_use]
+    pub fn node(&self, level: usize) -> usize {
+        self.nodes()[level] as usize
+    }
+}
+
+/// Scratch space for one adaptation step: the learning rates, the neighbourhood factors of each
+/// level and the lists of nodes that take part. Made once by [`NestedSom::neighbourhood`];
+/// [`NestedSom::prepare`] refills it without allocating.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood {
+    rates: Vec<f64>,
+    weight_factors: Vec<Vec<f64>>,
+    output_factors: Vec<Vec<f64>>,
+    /// Per level: (node, product of the weight neighbourhoods of it and its ancestors).
+    weight_active: Vec<Vec<(u32, f64)>>,
+    /// Per level: (node, product of the output neighbourhoods).
+    output_active: Vec<Vec<(u32, f64)>>,
+}
+
+impl Neighbourhood {
+    /// The leaves that take part in the output update and their weights
+    /// `prod_k h'_k(r_k, s_k)` (eq. 12.11), in increasing leaf order. With no cut-off this is
+    /// every leaf.
+    #[must_use]
+    pub fn outputs(&self) -> &[(u32, f64)] {
+        self.output_active.last().map_or(&[], Vec::as_slice)
+    }
+
+    /// The nodes of `level` that take part in the weight update, with their neighbourhood
+    /// products.
+    #[must_use]
+    pub fn weights(&self, level: usize) -> &[(u32, f64)] {
+        &self.weight_active[level]
+    }
+
+    /// The learning rate of each level at the prepared step.
+    #[must_use]
+    pub fn rates(&self) -> &[f64] {
+        &self.rates
+    }
+}
+
+impl NestedSom {
+    /// A map of the described hierarchy with all weights zero (see [`NestedSom::init_uniform`]
+    /// and [`NestedSom::init_from_samples`]).
+    ///
+    /// # Errors
+    /// The spec's first problem (see [`HierarchySpec::validate`]).
+    pub fn new(spec: &HierarchySpec) -> Result<Self, SpecError> {
+        spec.validate()?;
+        let mut nodes = 1;
+        let levels = spec
+            .levels
+            .iter()
+            .map(|level| {
+                let lattice = Lattice::new(&level.shape);
+                nodes *= lattice.size();
+                Level { spec: level.clone(), lattice, nodes, weights: vec![0.0; nodes * level.input.len()] }
+            })
+            .collect();
+        Ok(Self { input_dim: spec.input_dim, levels, cutoff: 0.0 })
+    }
+
+    /// The hierarchy's description.
+    #[must_use]
+    pub fn spec(&self) -> HierarchySpec {
+        HierarchySpec {
+            input_dim: self.input_dim,
+            levels: self.levels.iter().map(|l| l.spec.clone()).collect(),
+        }
+    }
+
+    /// Dimension of the input vectors.
+    #[must_use]
+    pub fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    /// Number of levels.
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Number of leaves (nodes of the last level).
+    #[must_use]
+    pub fn leaf_count(&self) -> usize {
+        self.levels.last().map_or(0, |l| l.nodes)
+    }
+
+    /// Number of nodes at `level` in the whole hierarchy.
+    #[must_use]
+    pub fn node_count(&self, level: usize) -> usize {
+        self.levels[level].nodes
+    }
+
+    /// Total number of nodes of all levels (what a search of every level would touch).
+    #[must_use]
+    pub fn total_nodes(&self) -> usize {
+        self.levels.iter().map(|l| l.nodes).sum()
+    }
+
+    /// The lattice of `level`.
+    #[must_use]
+    pub fn lattice(&self, level: usize) -> &Lattice {
+        &self.levels[level].lattice
+    }
+
+    /// All weights of `level`, node-major (`node_count(level) * input_len` values).
+    #[must_use]
+    pub fn level_weights(&self, level: usize) -> &[f64] {
+        &self.levels[level].weights
+    }
+
+    /// The weights of node `node` at `level` (in that level's input slice).
+    #[must_use]
+    pub fn weight(&self, level: usize, node: usize) -> &[f64] {
+        self.levels[level].weight(node)
+    }
+
+    /// The cut-off: neighbourhood weights below it are skipped (0, the default, is exact).
+    #[must_use]
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
+    /// Sets the cut-off (see [`NestedSom::cutoff`]).
+    ///
+    /// # Errors
+    /// If `cutoff` is not finite or not in `[0, 1)`.
+    pub fn set_cutoff(&mut self, cutoff: f64) -> Result<(), SpecError> {
+        if !(cutoff.is_finite() && (0.0..1.0).contains(&cutoff)) {
+            return Err(SpecError::new("cutoff", format!("{cutoff} must be in [0, 1)")));
+        }
+        self.cutoff = cutoff;
+        Ok(())
+    }
+
+    /// Sets every weight component uniformly at random in `[low, high)`, the same box for every
+    /// level's input slice (`low` and `high` have `input_dim` components).
+    ///
+    /// # Panics
+    /// If `low` or `high` do not have `input_dim` components.
+    #[track_caller]
+    pub fn init_uniform<R: Rng + ?Sized>(&mut self, low: &[f64], high: &[f64], rng: &mut R) {
+        assert_eq!(low.len(), self.input_dim, "low has the wrong dimension");
+        assert_eq!(high.len(), self.input_dim, "high has the wrong dimension");
+        for level in &mut self.levels {
+            let range = level.spec.input.clone();
+            for w in level.weights.chunks_exact_mut(range.len()) {
+                for (wi, k) in w.iter_mut().zip(range.clone()) {
+                    *wi = low[k] + (high[k] - low[k]) * rng.random::<f64>();
+                }
+            }
+        }
+    }
+
+    /// Sets every node's weights to its level's slice of a sample drawn at random from
+    /// `samples` (each `input_dim` long).
+    ///
+    /// # Panics
+    /// If `samples` is empty or a sample has the wrong dimension.
+    #[track_caller]
+    pub fn init_from_samples<R: Rng + ?Sized>(&mut self, samples: &[Vec<f64>], rng: &mut R) {
+        assert!(!samples.is_empty(), "no samples to initialise from");
+        for level in &mut self.levels {
+            let range = level.spec.input.clone();
+            for w in level.weights.chunks_exact_mut(range.len()) {
+                let s = &samples[rng.random_range(0..samples.len())];
+                assert_eq!(s.len(), self.input_dim, "sample has the wrong dimension");
+                w.copy_from_slice(&s[range.clone()]);
+            }
+        }
+    }
+
+    /// Sets the weights of node `node` at `level`.
+    ///
+    /// # Panics
+    /// If `weight` is not as long as the level's input slice.
+    #[track_caller]
+    pub fn set_weight(&mut self, level: usize, node: usize, weight: &[f64]) {
+        let l = &mut self.levels[level];
+        let len = l.input_len();
+        assert_eq!(weight.len(), len, "weight has the wrong dimension");
+        l.weights[node * len..(node + 1) * len].copy_from_slice(weight);
+    }
+
+    /// The level-by-level winner (eq. 12.3): at each level, the unit nearest to the input's
+    /// slice among the units of the lattice held by the previous level's winner. Costs the sum
+    /// of the lattice sizes, not their product.
+    ///
+    /// # Panics
+    /// If `x` does not have `input_dim` components.
+    #[track_caller]
+    #[must_use]
+    pub fn winner(&self, x: &[f64]) -> Winner {
+        assert_eq!(x.len(), self.input_dim, "input has the wrong dimension");
+        let mut w = Winner { path: [0; MAX_DEPTH], nodes: [0; MAX_DEPTH], depth: self.levels.len() as u8 };
+        let mut parent = 0usize;
+        for (k, level) in self.levels.iter().enumerate() {
+            let size = level.lattice.size();
+            let xs = &x[level.spec.input.clone()];
+            let first = parent * size;
+            let (best, _) = nearest(level, xs, first..first + size);
+            w.path[k] = (best - first) as u32;
+            w.nodes[k] = best as u32;
+            parent = best;
+        }
+        w
+    }
+
+    /// The leaf whose full prototype (the concatenation of its own and its ancestors' weights)
+    /// is nearest to `x`: the exhaustive search over a flat map of `leaf_count()` units, for
+    /// comparison with [`NestedSom::winner`]. Returns the leaf and its squared distance.
+    ///
+    /// # Panics
+    /// If `x` does not have `input_dim` components.
+    #[track_caller]
+    #[must_use]
+    pub fn exhaustive_winner(&self, x: &[f64]) -> (usize, f64) {
+        assert_eq!(x.len(), self.input_dim, "input has the wrong dimension");
+        let mut best = (0, f64::INFINITY);
+        let leaves = self.leaf_count();
+        for leaf in 0..leaves {
+            let mut d = 0.0;
+            let mut node = leaf;
+            for level in self.levels.iter().rev() {
+                d += distance2(&x[level.spec.input.clone()], level.weight(node));
+                node /= level.lattice.size();
+            }
+            if d < best.1 {
+                best = (leaf, d);
+            }
+        }
+        best
+    }
+
+    /// Scratch space for [`NestedSom::prepare`] and [`NestedSom::adapt`], allocated once.
+    #[must_use]
+    pub fn neighbourhood(&self) -> Neighbourhood {
+        let per_level = |f: &dyn Fn(&Level) -> usize| self.levels.iter().map(f).collect::<Vec<_>>();
+        let alloc = |n: &[usize]| n.iter().map(|&n| vec![0.0; n]).collect::<Vec<_>>();
+        let alloc_pairs = |n: &[usize]| n.iter().map(|&n| Vec::with_capacity(n)).collect::<Vec<_>>();
+        let sizes = per_level(&|l| l.lattice.size());
+        let nodes = per_level(&|l| l.nodes);
+        Neighbourhood {
+            rates: vec![0.0; self.levels.len()],
+            weight_factors: alloc(&sizes),
+            output_factors: alloc(&sizes),
+            weight_active: alloc_pairs(&nodes),
+            output_active: alloc_pairs(&nodes),
+        }
+    }
+
+    /// Fills `nb` for the step at `progress = t / t_max` with winner `winner`: each level's
+    /// learning rate, and for every node the product of its own and its ancestors' Gaussian
+    /// neighbourhoods `exp(-|r - s|^2 / (2 width^2))`, for the weights and for the outputs.
+    /// Does not allocate.
+    ///
+    /// # Panics
+    /// If `nb` was made for a map of another shape.
+    #[track_caller]
+    pub fn prepare(&self, winner: &Winner, progress: f64, nb: &mut Neighbourhood) {
+        assert_eq!(nb.rates.len(), self.levels.len(), "neighbourhood made for another map");
+        for (k, level) in self.levels.iter().enumerate() {
+            let s = winner.path[k] as usize;
+            nb.rates[k] = level.spec.rate.value(progress);
+            level.lattice.gaussian_into(s, level.spec.width.value(progress), &mut nb.weight_factors[k]);
+            level.lattice.gaussian_into(
+                s,
+                level.spec.output_width.value(progress),
+                &mut nb.output_factors[k],
+            );
+        }
+        fill_products(&self.levels, &nb.weight_factors, self.cutoff, &mut nb.weight_active);
+        fill_products(&self.levels, &nb.output_factors, self.cutoff, &mut nb.output_active);
+    }
+
+    /// One adaptation step generalising eqs. (12.4)-(12.6): every node's weights move toward
+    /// its slice of `x` by its level's rate times the product of the neighbourhoods of its own
+    /// level and all levels above. `nb` must have been filled by [`NestedSom::prepare`].
+    /// Does not allocate.
+    ///
+    /// # Panics
+    /// If `x` does not have `input_dim` components.
+    #[track_caller]
+    pub fn adapt(&mut self, x: &[f64], nb: &Neighbourhood) {
+        assert_eq!(x.len(), self.input_dim, "input has the wrong dimension");
+        for (k, level) in self.levels.iter_mut().enumerate() {
+            let xs = &x[level.spec.input.clone()];
+            let len = xs.len();
+            let rate = nb.rates[k];
+            for &(node, h) in &nb.weight_active[k] {
+                let node = node as usize;
+                let w = &mut level.weights[node * len..(node + 1) * len];
+                let c = rate * h;
+                for (wi, xi) in w.iter_mut().zip(xs) {
+                    *wi += c * (xi - *wi);
+                }
+            }
+        }
+    }
+
+    /// Winner search, [`NestedSom::prepare`] and [`NestedSom::adapt`] in one call.
+    pub fn train_step(&mut self, x: &[f64], progress: f64, nb: &mut Neighbourhood) -> Winner {
+        let w = self.winner(x);
+        self.prepare(&w, progress, nb);
+        self.adapt(x, nb);
+        w
+    }
+
+    /// The output neighbourhood weight of `leaf` for the winner `winner` at `progress`,
+    /// computed directly (the product over levels of `h'_k`); [`Neighbourhood::outputs`] gives
+    /// all of them at once.
+    #[must_use]
+    pub fn output_weight(&self, winner: &Winner, leaf: usize, progress: f64) -> f64 {
+        let mut node = leaf;
+        let mut weight = 1.0;
+        for (k, level) in self.levels.iter().enumerate().rev() {
+            let size = level.lattice.size();
+            let width = level.spec.output_width.value(progress);
+            let d2 = level.lattice.distance2(node % size, winner.path[k] as usize);
+            weight *= (-d2 / (2.0 * width * width)).exp();
+            node /= size;
+        }
+        weight
+    }
+}
+
+/// Index and squared distance of the node in `range` nearest to `x`.
+pub(crate) fn nearest(level: &Level, x: &[f64], range: std::ops::Range<usize>) -> (usize, f64) {
+    let len = x.len();
+    let mut best = (range.start, f64::INFINITY);
+    for (i, w) in level.weights[range.start * len..range.end * len].chunks_exact(len).enumerate() {
+        let d = distance2(x, w);
+        if d < best.1 {
+            best = (range.start + i, d);
+        }
+    }
+    best
+}
+
+/// Index of the second-nearest node in `range` (which has at least two nodes).
+pub(crate) fn two_nearest(level: &Level, x: &[f64], range: std::ops::Range<usize>) -> (usize, usize) {
+    let len = x.len();
+    let (mut b1, mut d1, mut b2, mut d2) = (range.start, f64::INFINITY, range.start, f64::INFINITY);
+    for (i, w) in level.weights[range.start * len..range.end * len].chunks_exact(len).enumerate() {
+        let d = distance2(x, w);
+        if d < d1 {
+            (b2, d2) = (b1, d1);
+            (b1, d1) = (range.start + i, d);
+        } else if d < d2 {
+            (b2, d2) = (range.start + i, d);
+        }
+    }
+    (b1, b2)
+}
+
+#[inline]
+pub(crate) fn distance2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Fills, level by level, the list of nodes whose neighbourhood product is at least `cutoff`
+/// (every node when `cutoff` is 0). A subtree whose root falls below the cut-off is skipped
+/// whole: the factors are at most 1, so its products are smaller still.
+fn fill_products(levels: &[Level], factors: &[Vec<f64>], cutoff: f64, active: &mut [Vec<(u32, f64)>]) {
+    for (k, level) in levels.iter().enumerate() {
+        let size = level.lattice.size();
+        let (above, rest) = active.split_at_mut(k);
+        let current = &mut rest[0];
+        current.clear();
+        let f = &factors[k];
+        let mut push_children = |parent: usize, h: f64| {
+            for (local, &fl) in f.iter().enumerate() {
+                let p = h * fl;
+                if p >= cutoff {
+                    current.push(((parent * size + local) as u32, p));
+                }
+            }
+        };
+        if k == 0 {
+            push_children(0, 1.0);
+        } else {
+            for &(parent, h) in &above[k - 1] {
+                push_children(parent as usize, h);
+            }
+        }
+    }
+}

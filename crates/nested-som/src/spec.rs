@@ -1,0 +1,125 @@
+//! The description of a hierarchy: its levels, what input each sees, and their schedules.
+
+use std::fmt;
+use std::ops::Range;
+
+use serde::{Deserialize, Serialize};
+
+use crate::Schedule;
+
+/// Deepest hierarchy supported (the winner's path is kept in a fixed-size array).
+pub const MAX_DEPTH: usize = 8;
+
+/// One level of the hierarchy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelSpec {
+    /// Lattice shape, of any dimension: `[4, 7, 2]`, `[3, 3]`, `[12]`. Every node of the level
+    /// above holds one lattice of this shape.
+    pub shape: Vec<usize>,
+    /// The slice of the input vector this level's weights live in, `start..end`.
+    pub input: Range<usize>,
+    /// Learning rate of this level's weights (`eps` of eq. 12.4, `delta` of eq. 12.6).
+    pub rate: Schedule,
+    /// Width of this level's neighbourhood for weight adaptation (`sigma` of `h`, `rho` of `g`).
+    pub width: Schedule,
+    /// Width of this level's neighbourhood for outputs (`sigma'` of `h'`, `rho'` of `g'`,
+    /// eq. 12.11).
+    pub output_width: Schedule,
+}
+
+impl LevelSpec {
+    /// Number of units in one lattice of this level.
+    #[must_use]
+    pub fn lattice_size(&self) -> usize {
+        self.shape.iter().product()
+    }
+}
+
+/// A whole hierarchy: input dimension and levels from the top (coarsest) down.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HierarchySpec {
+    /// Dimension of the input vectors.
+    pub input_dim: usize,
+    /// The levels, top first. Depth 1 is a plain SOM.
+    pub levels: Vec<LevelSpec>,
+}
+
+impl HierarchySpec {
+    /// Checks every level: non-empty shapes without zero sides, input slices that are
+    /// non-empty and within `input_dim`, valid schedules, at most [`MAX_DEPTH`] levels, and a
+    /// total unit count that fits in memory indexes.
+    ///
+    /// # Errors
+    /// The first problem found, with its field path (`levels[1].shape[0]`, ...).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if self.input_dim == 0 {
+            return Err(SpecError::new("input_dim", "must be at least 1"));
+        }
+        if self.levels.is_empty() {
+            return Err(SpecError::new("levels", "needs at least one level"));
+        }
+        if self.levels.len() > MAX_DEPTH {
+            return Err(SpecError::new(
+                "levels",
+                format!("{} levels; at most {MAX_DEPTH}", self.levels.len()),
+            ));
+        }
+        let mut total: usize = 1;
+        for (k, level) in self.levels.iter().enumerate() {
+            let at = |field: &str| format!("levels[{k}].{field}");
+            if level.shape.is_empty() {
+                return Err(SpecError::new(at("shape"), "needs at least one dimension"));
+            }
+            if let Some(i) = level.shape.iter().position(|&s| s == 0) {
+                return Err(SpecError::new(at(&format!("shape[{i}]")), "lattice side of 0"));
+            }
+            total = level
+                .shape
+                .iter()
+                .try_fold(total, |acc, &s| acc.checked_mul(s))
+                .filter(|&t| t <= u32::MAX as usize)
+                .ok_or_else(|| SpecError::new(at("shape"), "too many units in the hierarchy"))?;
+            let r = &level.input;
+            if r.start >= r.end {
+                return Err(SpecError::new(at("input"), format!("empty slice {}..{}", r.start, r.end)));
+            }
+            if r.end > self.input_dim {
+                return Err(SpecError::new(
+                    at("input"),
+                    format!("slice {}..{} out of range for input_dim {}", r.start, r.end, self.input_dim),
+                ));
+            }
+            level.rate.validate(&at("rate"))?;
+            level.width.validate(&at("width"))?;
+            level.output_width.validate(&at("output_width"))?;
+        }
+        Ok(())
+    }
+}
+
+/// A hierarchy description that does not define a hierarchy, or a saved map that does not
+/// load.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecError {
+    /// Field path of the problem, e.g. `levels[1].input`.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl SpecError {
+    /// An error at `path`.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { path: path.into(), message: message.into() }
+    }
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+impl std::error::Error for SpecError {}

@@ -1,0 +1,301 @@
+//! Behaviour of nested-som: winner search, textbook SOM unfolding, hierarchical adaptation,
+//! neighbourhoods, cut-off, persistence and spec errors.
+
+use nested_som::{HierarchySpec, LevelSpec, NestedSom, Schedule, SpecError};
+use proptest::prelude::*;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+
+fn level(shape: Vec<usize>, input: std::ops::Range<usize>) -> LevelSpec {
+    LevelSpec {
+        shape,
+        input,
+        rate: Schedule::exponential(1.0, 0.01),
+        width: Schedule::exponential(1.5, 0.3),
+        output_width: Schedule::exponential(1.0, 0.3),
+    }
+}
+
+fn chapter12() -> HierarchySpec {
+    HierarchySpec { input_dim: 8, levels: vec![level(vec![4, 7, 2], 0..4), level(vec![3, 3], 4..8)] }
+}
+
+fn three_levels() -> HierarchySpec {
+    HierarchySpec {
+        input_dim: 6,
+        levels: vec![level(vec![3, 3], 0..2), level(vec![2, 2], 2..4), level(vec![4], 4..6)],
+    }
+}
+
+fn random_map(spec: &HierarchySpec, seed: u64) -> NestedSom {
+    let mut som = NestedSom::new(spec).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    som.init_uniform(&vec![-1.0; spec.input_dim], &vec![1.0; spec.input_dim], &mut rng);
+    som
+}
+
+fn d2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Brute force: the leaf whose tuple of per-level distances (of its ancestors) is
+/// lexicographically smallest.
+fn brute_force_winner(som: &NestedSom, x: &[f64]) -> usize {
+    let spec = som.spec();
+    let key = |leaf: usize| {
+        let mut node = leaf;
+        let mut ds = vec![0.0; som.depth()];
+        for k in (0..som.depth()).rev() {
+            ds[k] = d2(&x[spec.levels[k].input.clone()], som.weight(k, node));
+            node /= som.lattice(k).size();
+        }
+        ds
+    };
+    (0..som.leaf_count()).min_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap()).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn hierarchical_winner_is_the_level_by_level_argmin(seed in 0u64..1000, x in prop::collection::vec(-1.0..1.0f64, 8)) {
+        let som = random_map(&chapter12(), seed);
+        let w = som.winner(&x);
+        prop_assert_eq!(w.leaf(), brute_force_winner(&som, &x));
+        prop_assert_eq!(w.path().len(), 2);
+        prop_assert_eq!(w.leaf(), w.node(0) * 9 + w.path()[1] as usize);
+    }
+
+    #[test]
+    fn three_level_winner_is_the_level_by_level_argmin(seed in 0u64..1000, x in prop::collection::vec(-1.0..1.0f64, 6)) {
+        let som = random_map(&three_levels(), seed);
+        prop_assert_eq!(som.winner(&x).leaf(), brute_force_winner(&som, &x));
+    }
+
+    #[test]
+    fn exhaustive_winner_minimises_the_full_distance(seed in 0u64..1000, x in prop::collection::vec(-1.0..1.0f64, 8)) {
+        let som = random_map(&chapter12(), seed);
+        let (leaf, dist) = som.exhaustive_winner(&x);
+        let full = |leaf: usize| d2(&x[0..4], som.weight(0, leaf / 9)) + d2(&x[4..8], som.weight(1, leaf));
+        prop_assert!((full(leaf) - dist).abs() < 1e-12);
+        for other in 0..som.leaf_count() {
+            prop_assert!(full(other) >= dist);
+        }
+        // The hierarchical winner is never better than the exhaustive one.
+        prop_assert!(full(som.winner(&x).leaf()) >= dist);
+    }
+
+    #[test]
+    fn neighbourhood_weights_are_gaussian_products(seed in 0u64..1000, progress in 0.0..1.0f64, x in prop::collection::vec(-1.0..1.0f64, 8)) {
+        let som = random_map(&chapter12(), seed);
+        let mut nb = som.neighbourhood();
+        let w = som.winner(&x);
+        som.prepare(&w, progress, &mut nb);
+        prop_assert_eq!(nb.outputs().len(), som.leaf_count());
+        for (i, &(leaf, h)) in nb.outputs().iter().enumerate() {
+            prop_assert_eq!(leaf as usize, i);
+            prop_assert!(h > 0.0 && h <= 1.0);
+            prop_assert!((h - som.output_weight(&w, i, progress)).abs() < 1e-15);
+            if i == w.leaf() {
+                prop_assert_eq!(h, 1.0);
+            }
+        }
+        // Symmetric in lattice distance: swapping winner and unit gives the same weight.
+        let other = som.winner(&x.iter().map(|v| -v).collect::<Vec<_>>());
+        let a = som.output_weight(&w, other.leaf(), progress);
+        let b = som.output_weight(&other, w.leaf(), progress);
+        prop_assert!((a - b).abs() < 1e-15);
+        for k in 0..2 {
+            for &(node, h) in nb.weights(k) {
+                prop_assert!(h > 0.0 && h <= 1.0);
+                if node as usize == w.node(k) { prop_assert_eq!(h, 1.0); }
+            }
+        }
+    }
+}
+
+#[test]
+fn adaptation_is_equations_12_4_and_12_6() {
+    let spec = chapter12();
+    let mut som = random_map(&spec, 3);
+    let before = som.clone();
+    let x = [0.3, -0.2, 0.1, 0.4, 0.5, -0.5, 0.5, 0.5];
+    let progress = 0.37;
+    let mut nb = som.neighbourhood();
+    let w = som.train_step(&x, progress, &mut nb);
+    let s = w.path()[0] as usize;
+    let q = w.path()[1] as usize;
+    let eps = Schedule::exponential(1.0, 0.01).value(progress);
+    let sigma = Schedule::exponential(1.5, 0.3).value(progress);
+    let gauss = |d2: f64, width: f64| (-d2 / (2.0 * width * width)).exp();
+    for r in 0..56 {
+        let h = gauss(som.lattice(0).distance2(r, s), sigma);
+        for i in 0..4 {
+            let old = before.weight(0, r)[i];
+            let expect = old + eps * h * (x[i] - old);
+            assert!((som.weight(0, r)[i] - expect).abs() < 1e-14);
+        }
+        for p in 0..9 {
+            let g = gauss(som.lattice(1).distance2(p, q), sigma);
+            for i in 0..4 {
+                let old = before.weight(1, r * 9 + p)[i];
+                let expect = old + eps * h * g * (x[4 + i] - old);
+                assert!((som.weight(1, r * 9 + p)[i] - expect).abs() < 1e-14);
+            }
+        }
+    }
+}
+
+/// A depth-1 map is a textbook SOM: 10x10 units on the uniform unit square unfold.
+#[test]
+fn depth_one_som_unfolds_on_the_unit_square() {
+    let spec = HierarchySpec {
+        input_dim: 2,
+        levels: vec![LevelSpec {
+            shape: vec![10, 10],
+            input: 0..2,
+            rate: Schedule::exponential(0.5, 0.01),
+            width: Schedule::exponential(5.0, 0.5),
+            output_width: Schedule::Constant(1.0),
+        }],
+    };
+    let mut som = NestedSom::new(&spec).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    som.init_uniform(&[0.4, 0.4], &[0.6, 0.6], &mut rng);
+    let mut nb = som.neighbourhood();
+    let steps = 20_000;
+    for t in 0..steps {
+        let x = [rng.random::<f64>(), rng.random::<f64>()];
+        som.train_step(&x, t as f64 / steps as f64, &mut nb);
+    }
+    let test: Vec<Vec<f64>> = (0..5000).map(|_| vec![rng.random::<f64>(), rng.random::<f64>()]).collect();
+    let q = som.quality(&test)[0];
+    assert!(q.topographic_error < 0.05, "topographic error {}", q.topographic_error);
+    // Ten units per side on the unit square: a cell of 0.1, mean distance to its centre ~0.038.
+    assert!(q.quantisation_error < 0.05, "quantisation error {}", q.quantisation_error);
+    // Unfolded: the corner units sit near the square's corners.
+    for corner in [0, 9, 90, 99] {
+        let w = som.weight(0, corner);
+        assert!(w.iter().all(|&v| !(0.2..=0.8).contains(&v)), "corner unit {corner} at {w:?}");
+    }
+}
+
+#[test]
+fn a_three_level_hierarchy_trains() {
+    let spec = three_levels();
+    let mut som = random_map(&spec, 5);
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let mut sample = || (0..6).map(|_| rng.random_range(-1.0..1.0)).collect::<Vec<f64>>();
+    let test: Vec<Vec<f64>> = (0..2000).map(|_| sample()).collect();
+    let before = som.quality(&test);
+    let mut nb = som.neighbourhood();
+    let steps = 5000;
+    for t in 0..steps {
+        let x = sample();
+        som.train_step(&x, t as f64 / steps as f64, &mut nb);
+    }
+    let after = som.quality(&test);
+    for k in 0..3 {
+        assert!(
+            after[k].quantisation_error < 0.8 * before[k].quantisation_error,
+            "level {k}: {} -> {}",
+            before[k].quantisation_error,
+            after[k].quantisation_error
+        );
+    }
+    // A 3x3 lattice of 2-D inputs on the uniform square: cells of side 2/3.
+    assert!(after[0].quantisation_error < 0.4, "{:?}", after[0]);
+    assert!(after[0].topographic_error < 0.1, "{:?}", after[0]);
+}
+
+#[test]
+fn cutoff_skips_small_weights_and_changes_little() {
+    let spec = chapter12();
+    let mut exact = random_map(&spec, 8);
+    let mut cut = exact.clone();
+    cut.set_cutoff(1e-3).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (mut nb_e, mut nb_c) = (exact.neighbourhood(), cut.neighbourhood());
+    for t in 0..2000 {
+        let x: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let progress = f64::from(t) / 2000.0;
+        exact.train_step(&x, progress, &mut nb_e);
+        cut.train_step(&x, progress, &mut nb_c);
+        assert!(nb_c.outputs().iter().all(|&(_, h)| h >= 1e-3));
+    }
+    assert!(nb_c.outputs().len() < nb_e.outputs().len() / 4, "late in training most leaves are skipped");
+    let diff = exact
+        .level_weights(0)
+        .iter()
+        .zip(cut.level_weights(0))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff < 0.05, "largest weight difference {diff}");
+    assert!(cut.set_cutoff(1.0).is_err() && cut.set_cutoff(f64::NAN).is_err());
+}
+
+#[test]
+fn save_and_load_round_trip_exactly() {
+    let mut som = random_map(&three_levels(), 12);
+    som.set_cutoff(1e-4).unwrap();
+    let text = ron::to_string(&som).unwrap();
+    let back: NestedSom = ron::from_str(&text).unwrap();
+    assert_eq!(back, som);
+    let wrong_version = text.replacen("format_version:1", "format_version:2", 1);
+    assert_ne!(wrong_version, text, "the saved text names its version");
+    let err = ron::from_str::<NestedSom>(&wrong_version).unwrap_err();
+    assert!(err.to_string().contains("format_version"), "{err}");
+}
+
+#[test]
+fn bad_specs_name_the_field() {
+    let check = |spec: HierarchySpec, path: &str| {
+        let err: SpecError = NestedSom::new(&spec).unwrap_err();
+        assert_eq!(err.path, path, "{err}");
+    };
+    let mut s = chapter12();
+    s.levels[1].shape = vec![3, 0];
+    check(s, "levels[1].shape[1]");
+    let mut s = chapter12();
+    s.levels[0].input = 2..9;
+    check(s, "levels[0].input");
+    let mut s = chapter12();
+    s.levels[0].input = 3..3;
+    check(s, "levels[0].input");
+    let mut s = chapter12();
+    s.levels[1].rate = Schedule::exponential(1.0, -0.1);
+    check(s, "levels[1].rate.end");
+    let mut s = chapter12();
+    s.levels[0].output_width = Schedule::Constant(f64::NAN);
+    check(s, "levels[0].output_width");
+    check(HierarchySpec { input_dim: 2, levels: vec![] }, "levels");
+    check(HierarchySpec { input_dim: 0, levels: vec![level(vec![2], 0..1)] }, "input_dim");
+    check(HierarchySpec { input_dim: 1, levels: vec![level(vec![2], 0..1); 9] }, "levels");
+    check(HierarchySpec { input_dim: 1, levels: vec![level(vec![], 0..1)] }, "levels[0].shape");
+}
+
+#[test]
+fn schedules_follow_their_formulas() {
+    let e = Schedule::exponential(1.5, 0.3);
+    assert_eq!(e.value(0.0), 1.5);
+    assert!((e.value(1.0) - 0.3).abs() < 1e-15);
+    assert!((e.value(0.5) - (1.5f64 * 0.3).sqrt()).abs() < 1e-15);
+    assert_eq!(e.value(2.0), e.value(1.0));
+    let l = Schedule::Linear { start: 1.0, end: 0.0 };
+    assert_eq!(l.value(0.25), 0.75);
+    assert_eq!(Schedule::Constant(0.2).value(0.7), 0.2);
+    let parsed: Schedule = ron::from_str("Exponential(start: 1.0, end: 0.01)").unwrap();
+    assert_eq!(parsed, Schedule::exponential(1.0, 0.01));
+}
+
+#[test]
+fn lattices_of_any_dimension() {
+    let l = nested_som::Lattice::new(&[4, 7, 2]);
+    assert_eq!(l.size(), 56);
+    assert_eq!(l.coords(55), &[3.0, 6.0, 1.0]);
+    assert_eq!(l.coords(1), &[0.0, 0.0, 1.0]);
+    assert!(l.adjacent(0, 1) && l.adjacent(0, 2) && !l.adjacent(0, 3));
+    assert_eq!(l.distance2(0, 55), 9.0 + 36.0 + 1.0);
+    let chain = nested_som::Lattice::new(&[12]);
+    assert!(chain.adjacent(4, 5) && !chain.adjacent(4, 6));
+}
