@@ -1,5 +1,6 @@
 //! Behaviour of nested-som: winner search, textbook SOM unfolding, hierarchical adaptation,
 //! neighbourhoods, cut-off, persistence and spec errors.
+#![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
 use nested_som::{HierarchySpec, LevelSpec, NestedSom, Schedule, SpecError};
 use proptest::prelude::*;
