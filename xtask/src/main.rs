@@ -1,4 +1,9 @@
-//! `cargo xtask`: the project's command line. Each subcommand is a struct with its own `run`.
+//! `cargo xtask`: the project's command line. Each subcommand is a struct with its own `run`;
+//! the crates compute, this binary orchestrates and writes files.
+
+mod experiment;
+mod figures;
+mod files;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,6 +20,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run an experiment from a RON file: metrics.csv, summary.json and the figures.
+    Run(experiment::Run),
     /// Write the arm (with gripper, or without for chapter 11) as a URDF file.
     Urdf(Urdf),
 }
@@ -34,36 +41,40 @@ struct Urdf {
 }
 
 impl Urdf {
-    fn run(&self) -> Result<(), String> {
+    fn run(&self) -> Result<(), Failure> {
         let text = if self.no_gripper {
             kinematics::WristArm::default().to_urdf(&self.name)
         } else {
             kinematics::Arm::default().to_urdf(&self.name)
         };
-        write_atomic(&self.out, text.as_bytes())?;
+        files::write_atomic(&self.out, text.as_bytes())?;
         eprintln!("wrote {}", self.out.display());
         Ok(())
     }
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it into place, so that an
-/// interrupted write never leaves a truncated file.
-fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), String> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+/// Why a command failed, and with which exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input (config, arguments): exit code 2.
+    Input(String),
+    /// Anything else (files, numerics): exit code 1.
+    Other(String),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Run(cmd) => cmd.run(),
         Command::Urdf(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
+        Err(Failure::Input(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Other(message)) => {
             eprintln!("error: {message}");
             ExitCode::FAILURE
         }

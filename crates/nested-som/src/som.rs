@@ -252,6 +252,38 @@ impl NestedSom {
         }
     }
 
+    /// Sets every weight component of `level` uniformly at random in `[low, high)`.
+    ///
+    /// # Panics
+    /// If `level` is out of range.
+    #[track_caller]
+    pub fn init_level_uniform<R: Rng + ?Sized>(&mut self, level: usize, low: f64, high: f64, rng: &mut R) {
+        for w in &mut self.levels[level].weights {
+            *w = low + (high - low) * rng.random::<f64>();
+        }
+    }
+
+    /// Sets the weights of every node of `level` to the level's slice of a fresh sample from
+    /// `sample` (which writes one `input_dim`-long input into its argument).
+    ///
+    /// # Panics
+    /// If `level` is out of range.
+    #[track_caller]
+    pub fn init_level_with<R: Rng + ?Sized>(
+        &mut self,
+        level: usize,
+        rng: &mut R,
+        mut sample: impl FnMut(&mut R, &mut [f64]),
+    ) {
+        let mut buf = vec![0.0; self.input_dim];
+        let l = &mut self.levels[level];
+        let range = l.spec.input.clone();
+        for w in l.weights.chunks_exact_mut(range.len()) {
+            sample(rng, &mut buf);
+            w.copy_from_slice(&buf[range.clone()]);
+        }
+    }
+
     /// Sets the weights of node `node` at `level`.
     ///
     /// # Panics
@@ -262,6 +294,35 @@ impl NestedSom {
         let len = l.input_len();
         assert_eq!(weight.len(), len, "weight has the wrong dimension");
         l.weights[node * len..(node + 1) * len].copy_from_slice(weight);
+    }
+
+    /// Writes the full prototype of `leaf` into `out` (`input_dim` long): each level's slice
+    /// holds the weights of the leaf's ancestor at that level (for the chapter-12 map,
+    /// `w~_sq = (w_s, z_sq)`). Components no level sees are left as they are.
+    ///
+    /// # Panics
+    /// If `out` does not have `input_dim` components or `leaf` is out of range.
+    #[track_caller]
+    pub fn prototype_into(&self, leaf: usize, out: &mut [f64]) {
+        assert_eq!(out.len(), self.input_dim, "output has the wrong dimension");
+        let mut node = leaf;
+        for level in self.levels.iter().rev() {
+            out[level.spec.input.clone()].copy_from_slice(level.weight(node));
+            node /= level.lattice.size();
+        }
+    }
+
+    /// Euclidean distance from the input's slice at `level` to the weights of `node` there
+    /// (for the quantisation error of a winner).
+    ///
+    /// # Panics
+    /// If `x` does not have `input_dim` components or `node` is out of range.
+    #[track_caller]
+    #[must_use]
+    pub fn distance(&self, level: usize, node: usize, x: &[f64]) -> f64 {
+        assert_eq!(x.len(), self.input_dim, "input has the wrong dimension");
+        let l = &self.levels[level];
+        distance2(&x[l.spec.input.clone()], l.weight(node)).sqrt()
     }
 
     /// The level-by-level winner (eq. 12.3): at each level, the unit nearest to the input's

@@ -1,0 +1,318 @@
+//! The experiment file: every number of the world, the network, the learner, the schedule and
+//! the evaluation. Parsed from RON with unknown fields rejected, then checked by
+//! [`ExperimentConfig::validate`].
+
+use std::fmt;
+use std::ops::Range;
+
+use nested_som::{HierarchySpec, LevelSpec, Schedule};
+use serde::{Deserialize, Serialize};
+
+use crate::WorldConfig;
+
+/// Which arm learns, and so the signal and joint dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Task {
+    /// Chapter 11: the arm without gripper puts its wrist on the cylinder's centre. 4-D
+    /// signals (images of a point), 3 joints.
+    Wrist,
+    /// Chapter 12: the arm with gripper puts its gripper centre on the cylinder's centre and its
+    /// normal along the axis. 8-D signals, 5 joints.
+    Gripper,
+}
+
+impl Task {
+    /// Dimension of the signals.
+    #[must_use]
+    pub const fn input_dim(self) -> usize {
+        match self {
+            Self::Wrist => 4,
+            Self::Gripper => 8,
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub const fn joints(self) -> usize {
+        match self {
+            Self::Wrist => 3,
+            Self::Gripper => 5,
+        }
+    }
+}
+
+/// How a level's weights start.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum LevelInit {
+    /// Each node at the level's slice of the signal of a random cylinder (for the position
+    /// levels: the images of a random workspace point).
+    Samples,
+    /// Each component uniform in `[low, high)`.
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+}
+
+/// One level of the network.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelConfig {
+    /// Lattice shape.
+    pub shape: Vec<usize>,
+    /// Slice of the signal the level sees.
+    pub input: Range<usize>,
+    /// Learning rate of the weights.
+    pub rate: Schedule,
+    /// Neighbourhood width for the weights.
+    pub width: Schedule,
+    /// Neighbourhood width for the outputs.
+    pub output_width: Schedule,
+    /// Initial weights.
+    pub init: LevelInit,
+}
+
+/// The network: levels top first, and the neighbourhood cut-off (0: exact).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// Levels, top (coarsest) first.
+    pub levels: Vec<LevelConfig>,
+    /// Neighbourhood weights below this are skipped; 0 is exact.
+    pub cutoff: f64,
+}
+
+impl NetworkConfig {
+    /// The nested map's description for signals of dimension `input_dim`.
+    #[must_use]
+    pub fn hierarchy(&self, input_dim: usize) -> HierarchySpec {
+        HierarchySpec {
+            input_dim,
+            levels: self
+                .levels
+                .iter()
+                .map(|l| LevelSpec {
+                    shape: l.shape.clone(),
+                    input: l.input.clone(),
+                    rate: l.rate,
+                    width: l.width,
+                    output_width: l.output_width,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The output layer and the movements of a training step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerConfig {
+    /// Learning rate `eps'` of the outputs (12.11).
+    pub output_rate: Schedule,
+    /// `delta1` of (12.10).
+    pub delta1: f64,
+    /// The matrices are not learned when `|dv|^2` falls below this.
+    pub min_dv_norm2: f64,
+    /// Posture all outputs `phi` start near, one angle per joint.
+    pub initial_posture: Vec<f64>,
+    /// Standard deviation of the Gaussian noise added to each initial output angle.
+    pub posture_noise: f64,
+    /// Standard deviation of the initial matrices' entries (must be above 0: with `A = 0` the
+    /// first corrective move is zero and nothing is learned).
+    pub matrix_std: f64,
+    /// How far in front of the gripper centre the controlled point lies (0: reaching; the grasp
+    /// strategy slides it out). Gripper task only.
+    pub slide: f64,
+}
+
+/// Testing with learning paused.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationConfig {
+    /// Test after every this many training steps (and before the first).
+    pub every: usize,
+    /// Number of test cylinders, drawn once.
+    pub cylinders: usize,
+    /// Seed of the test set.
+    pub seed: u64,
+    /// Corrective moves after the gross move in a test (1 in the paper).
+    pub corrections: usize,
+}
+
+/// What the figures show.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FiguresConfig {
+    /// Steps at which the network is drawn (the last step is always added).
+    pub snapshots: Vec<usize>,
+    /// Lattice coordinates, in the top level, of the node whose sub-lattice Fig. 12.6 shows.
+    pub subnet: Vec<usize>,
+}
+
+/// A whole experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Name, for reports.
+    pub name: String,
+    /// Seed of the network's initial state and of the training cylinders.
+    pub seed: u64,
+    /// Number of training steps (`t_max` of the schedules).
+    pub steps: usize,
+    /// Which arm learns.
+    pub task: Task,
+    /// Arm, cameras, workspace, cylinders.
+    pub world: WorldConfig,
+    /// The nested map.
+    pub network: NetworkConfig,
+    /// Outputs and movements.
+    pub learner: LearnerConfig,
+    /// Tests.
+    pub evaluation: EvaluationConfig,
+    /// Figures.
+    pub figures: FiguresConfig,
+}
+
+/// A config value that does not make sense, with its field path.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConfigError {
+    /// Field path, e.g. `network.levels[1].shape[0]`.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ConfigError {
+    /// An error at `path`.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { path: path.into(), message: message.into() }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+fn finite_non_negative(path: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(path, format!("{v} must be finite and not negative")))
+    }
+}
+
+impl ExperimentConfig {
+    /// Checks everything that parsing cannot: sizes, rates, slices, evaluation settings, and
+    /// the world (see [`crate::World::new`]).
+    ///
+    /// # Errors
+    /// The first problem, with its field path.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.steps == 0 {
+            return Err(ConfigError::new("steps", "must be at least 1"));
+        }
+        crate::World::new(&self.world)?;
+        let hierarchy = self.network.hierarchy(self.task.input_dim());
+        hierarchy.validate().map_err(|e| {
+            let path = if e.path == "input_dim" { "task".to_owned() } else { format!("network.{}", e.path) };
+            ConfigError::new(path, e.message)
+        })?;
+        for (k, level) in self.network.levels.iter().enumerate() {
+            if let LevelInit::Uniform { low, high } = level.init
+                && !(low.is_finite() && high.is_finite() && low <= high)
+            {
+                return Err(ConfigError::new(
+                    format!("network.levels[{k}].init"),
+                    format!("uniform bounds {low}..{high} must be finite with low <= high"),
+                ));
+            }
+        }
+        let c = self.network.cutoff;
+        if !(c.is_finite() && (0.0..1.0).contains(&c)) {
+            return Err(ConfigError::new("network.cutoff", format!("{c} must be in [0, 1)")));
+        }
+        let l = &self.learner;
+        l.output_rate.validate("learner.output_rate").map_err(|e| ConfigError::new(e.path, e.message))?;
+        if !(l.delta1.is_finite() && l.delta1 > 0.0) {
+            return Err(ConfigError::new(
+                "learner.delta1",
+                format!("{} must be finite and positive", l.delta1),
+            ));
+        }
+        finite_non_negative("learner.min_dv_norm2", l.min_dv_norm2)?;
+        if l.initial_posture.len() != self.task.joints() {
+            return Err(ConfigError::new(
+                "learner.initial_posture",
+                format!("{} angles for an arm of {} joints", l.initial_posture.len(), self.task.joints()),
+            ));
+        }
+        if let Some(i) = l.initial_posture.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError::new(format!("learner.initial_posture[{i}]"), "not finite"));
+        }
+        finite_non_negative("learner.posture_noise", l.posture_noise)?;
+        if !(l.matrix_std.is_finite() && l.matrix_std > 0.0) {
+            return Err(ConfigError::new(
+                "learner.matrix_std",
+                format!("{} must be finite and positive: with A = 0 nothing is learned", l.matrix_std),
+            ));
+        }
+        finite_non_negative("learner.slide", l.slide)?;
+        if self.task == Task::Wrist && l.slide != 0.0 {
+            return Err(ConfigError::new(
+                "learner.slide",
+                "the arm without gripper has no axis to slide along",
+            ));
+        }
+        let e = &self.evaluation;
+        if e.every == 0 {
+            return Err(ConfigError::new("evaluation.every", "must be at least 1"));
+        }
+        if e.cylinders == 0 {
+            return Err(ConfigError::new("evaluation.cylinders", "must be at least 1"));
+        }
+        if e.corrections == 0 {
+            return Err(ConfigError::new(
+                "evaluation.corrections",
+                "must be at least 1 (the error is measured after a corrective move)",
+            ));
+        }
+        if let Some(i) = self.figures.snapshots.iter().position(|&s| s > self.steps) {
+            return Err(ConfigError::new(
+                format!("figures.snapshots[{i}]"),
+                format!("step {} is after the last step {}", self.figures.snapshots[i], self.steps),
+            ));
+        }
+        let top = &self.network.levels[0].shape;
+        if self.figures.subnet.len() != top.len() {
+            return Err(ConfigError::new(
+                "figures.subnet",
+                format!(
+                    "{} coordinates for a top lattice of dimension {}",
+                    self.figures.subnet.len(),
+                    top.len()
+                ),
+            ));
+        }
+        if let Some(i) = self.figures.subnet.iter().zip(top).position(|(c, s)| c >= s) {
+            return Err(ConfigError::new(
+                format!("figures.subnet[{i}]"),
+                format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Index in the top level of the node [`FiguresConfig::subnet`] names (row-major).
+    #[must_use]
+    pub fn subnet_index(&self) -> usize {
+        let shape = &self.network.levels[0].shape;
+        self.figures.subnet.iter().zip(shape).fold(0, |acc, (c, s)| acc * s + c)
+    }
+}

@@ -1,0 +1,209 @@
+//! The learner and its training step: a nested Kohonen map whose leaves carry local linear
+//! maps, trained by gross and corrective moves observed through the cameras (section 12.5).
+
+use local_linear_map::{LearningRule, LocalLinearMaps};
+use nalgebra::{SMatrix, SVector};
+use nested_som::{Neighbourhood, NestedSom, Schedule};
+use rand::Rng;
+use stereo::ObservationError;
+
+use crate::config::{ExperimentConfig, LevelInit};
+use crate::world::standard_normal;
+use crate::{ConfigError, Cylinder, Plant, PostureError, World};
+
+/// Why a trial could not be carried out.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrialError {
+    /// The cameras could not see the cylinder.
+    TargetUnseen(ObservationError),
+    /// The cameras could not see the arm after a move.
+    EffectorUnseen(ObservationError),
+}
+
+impl std::fmt::Display for TrialError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TargetUnseen(e) => write!(f, "cylinder not seen: {e}"),
+            Self::EffectorUnseen(e) => write!(f, "arm not seen: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for TrialError {}
+
+/// The result of one trial (gross move and corrections) without learning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrialOutcome<const OUT: usize> {
+    /// The winning leaf.
+    pub leaf: usize,
+    /// Joint angles after the gross move (12.8).
+    pub gross: SVector<f64, OUT>,
+    /// Joint angles after the corrective moves (12.9).
+    pub last: SVector<f64, OUT>,
+    /// Errors after the gross move.
+    pub gross_error: PostureError,
+    /// Errors after the corrective moves.
+    pub error: PostureError,
+}
+
+/// A nested Kohonen map with local linear maps on its leaves: `IN` the signal dimension, `OUT`
+/// the number of joints.
+#[derive(Clone, Debug)]
+pub struct Learner<const IN: usize, const OUT: usize> {
+    som: NestedSom,
+    maps: LocalLinearMaps<IN, OUT>,
+    /// Scratch of the adaptation step, allocated once.
+    nb: Neighbourhood,
+    rule: LearningRule,
+    output_rate: Schedule,
+    /// Training steps taken.
+    step: usize,
+    /// `t_max` of the schedules.
+    steps_total: usize,
+}
+
+impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
+    /// The learner an experiment describes, in its initial state (drawn from `rng`): position
+    /// levels at the images of random workspace points (`LevelInit::Samples`), the others as
+    /// configured, outputs at the initial posture plus noise, matrices with random entries.
+    ///
+    /// # Errors
+    /// If the config does not validate or does not match `IN` and `OUT`.
+    pub fn new<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        config: &ExperimentConfig,
+        world: &World,
+        plant: &P,
+        rng: &mut R,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        if config.task.input_dim() != IN || config.task.joints() != OUT {
+            return Err(ConfigError::new(
+                "task",
+                format!("does not match a learner of {IN} inputs and {OUT} joints"),
+            ));
+        }
+        let mut som =
+            NestedSom::new(&config.network.hierarchy(IN)).map_err(|e| ConfigError::new(e.path, e.message))?;
+        som.set_cutoff(config.network.cutoff).map_err(|e| ConfigError::new("network.cutoff", e.message))?;
+        for (k, level) in config.network.levels.iter().enumerate() {
+            match level.init {
+                LevelInit::Uniform { low, high } => som.init_level_uniform(k, low, high, rng),
+                LevelInit::Samples => som.init_level_with(k, rng, |rng, out| {
+                    // Cylinders the cameras cannot see are drawn again (validation guarantees
+                    // that the workspace is in front of both cameras).
+                    for _ in 0..1000 {
+                        if let Ok(s) = plant.target_signal(&world.sample_cylinder(rng), rng) {
+                            out.copy_from_slice(s.as_slice());
+                            return;
+                        }
+                    }
+                    panic!("no visible cylinder in 1000 draws");
+                }),
+            }
+        }
+        let l = &config.learner;
+        let posture = SVector::<f64, OUT>::from_iterator(l.initial_posture.iter().copied());
+        let maps = LocalLinearMaps::new(som.leaf_count(), |_| {
+            let phi = posture + SVector::<f64, OUT>::from_fn(|_, _| l.posture_noise * standard_normal(rng));
+            let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| l.matrix_std * standard_normal(rng));
+            (phi, a)
+        });
+        let nb = som.neighbourhood();
+        Ok(Self {
+            som,
+            maps,
+            nb,
+            rule: LearningRule { delta1: l.delta1, min_dv_norm2: l.min_dv_norm2 },
+            output_rate: l.output_rate,
+            step: 0,
+            steps_total: config.steps,
+        })
+    }
+
+    /// The nested map.
+    #[must_use]
+    pub fn som(&self) -> &NestedSom {
+        &self.som
+    }
+
+    /// The local linear maps.
+    #[must_use]
+    pub fn maps(&self) -> &LocalLinearMaps<IN, OUT> {
+        &self.maps
+    }
+
+    /// Training steps taken so far.
+    #[must_use]
+    pub fn step(&self) -> usize {
+        self.step
+    }
+
+    /// `t / t_max` of the next step.
+    #[must_use]
+    pub fn progress(&self) -> f64 {
+        self.step as f64 / self.steps_total as f64
+    }
+
+    /// Winner and gross move for the target signal `u`.
+    fn gross_move(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>, nested_som::Winner) {
+        let winner = self.som.winner(u.as_slice());
+        let leaf = winner.leaf();
+        let mut prototype = SVector::<f64, IN>::zeros();
+        self.som.prototype_into(leaf, prototype.as_mut_slice());
+        (leaf, self.maps.gross_move(leaf, u, &prototype), winner)
+    }
+
+    /// One training step on `cylinder` (section 12.5): observe it, find the winner, make the
+    /// gross move (12.8) and one corrective move (12.9), observe both, estimate `phi*`, `A*`
+    /// (12.10) and adapt the map (12.4)-(12.6) and the outputs (12.11). Does not allocate.
+    ///
+    /// # Errors
+    /// If the cameras cannot see the cylinder or the arm; nothing is learned then.
+    pub fn train_step<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &mut self,
+        plant: &P,
+        cylinder: &Cylinder,
+        rng: &mut R,
+    ) -> Result<usize, TrialError> {
+        let u = plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
+        let (leaf, phi_i, winner) = self.gross_move(&u);
+        let v_i = plant.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
+        let dphi = self.maps.correction(leaf, &u, &v_i, 1.0);
+        let v_f = plant.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?;
+        let estimate = self.maps.estimate(leaf, &u, &v_i, &dphi, &(v_f - v_i), &self.rule);
+        let progress = self.progress();
+        self.som.prepare(&winner, progress, &mut self.nb);
+        self.som.adapt(u.as_slice(), &self.nb);
+        self.maps.adapt(&estimate, self.nb.outputs(), self.output_rate.value(progress));
+        self.step += 1;
+        Ok(leaf)
+    }
+
+    /// A test trial without learning: gross move and `corrections` corrective moves, with the
+    /// true errors after the gross move and after the last correction.
+    ///
+    /// # Errors
+    /// If the cameras cannot see the cylinder or the arm.
+    pub fn trial<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        cylinder: &Cylinder,
+        corrections: usize,
+        rng: &mut R,
+    ) -> Result<TrialOutcome<OUT>, TrialError> {
+        let u = plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
+        let (leaf, gross, _) = self.gross_move(&u);
+        let mut phi = gross;
+        for _ in 0..corrections {
+            let v = plant.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
+            phi += self.maps.correction(leaf, &u, &v, 1.0);
+        }
+        Ok(TrialOutcome {
+            leaf,
+            gross,
+            last: phi,
+            gross_error: plant.posture_error(cylinder, &gross),
+            error: plant.posture_error(cylinder, &phi),
+        })
+    }
+}

@@ -1,0 +1,120 @@
+//! What the learner acts on: a plant turns a cylinder into a target signal and joint angles into
+//! the signal of the arm's end, as the cameras see them.
+
+use kinematics::{Arm, WristArm};
+use nalgebra::{SVector, Vector4};
+use rand::Rng;
+use stereo::{ObservationError, StereoRig};
+
+use crate::Cylinder;
+
+/// The two errors of a posture against a cylinder.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PostureError {
+    /// Distance from the controlled point to the cylinder's centre, in metres.
+    pub position: f64,
+    /// Angle between the gripper's normal and the cylinder's axis (either sign), in degrees;
+    /// `None` for an arm without gripper.
+    pub orientation_deg: Option<f64>,
+}
+
+/// A camera-observed arm: `IN` the signal dimension, `OUT` the number of joints.
+pub trait Plant<const IN: usize, const OUT: usize> {
+    /// The target signal of a cylinder (`u~`).
+    ///
+    /// # Errors
+    /// If the cameras cannot see it.
+    fn target_signal<R: Rng + ?Sized>(
+        &self,
+        cylinder: &Cylinder,
+        rng: &mut R,
+    ) -> Result<SVector<f64, IN>, ObservationError>;
+
+    /// The signal of the arm's controlled point in posture `joints` (`v~`).
+    ///
+    /// # Errors
+    /// If the cameras cannot see it.
+    fn effector_signal<R: Rng + ?Sized>(
+        &self,
+        joints: &SVector<f64, OUT>,
+        rng: &mut R,
+    ) -> Result<SVector<f64, IN>, ObservationError>;
+
+    /// The true errors of posture `joints` against `cylinder`, measured in the world.
+    fn posture_error(&self, cylinder: &Cylinder, joints: &SVector<f64, OUT>) -> PostureError;
+}
+
+/// The arm with gripper seen through the rig (chapter 12): 8-D signals, 5 joints. The
+/// controlled point is the gripper centre slid out along the gripper axis by `slide` (0 for
+/// reaching).
+#[derive(Clone, Copy, Debug)]
+pub struct GripperPlant<'a> {
+    /// The arm.
+    pub arm: &'a Arm,
+    /// The cameras.
+    pub rig: &'a StereoRig,
+    /// Length of a cylinder (its ends give the bar).
+    pub cylinder_length: f64,
+    /// How far in front of the gripper centre the controlled point lies.
+    pub slide: f64,
+}
+
+impl Plant<8, 5> for GripperPlant<'_> {
+    fn target_signal<R: Rng + ?Sized>(
+        &self,
+        c: &Cylinder,
+        rng: &mut R,
+    ) -> Result<SVector<f64, 8>, ObservationError> {
+        Ok(self.rig.observe_cylinder(&c.centre, &c.axis, self.cylinder_length, rng)?.to_vector())
+    }
+
+    fn effector_signal<R: Rng + ?Sized>(
+        &self,
+        joints: &SVector<f64, 5>,
+        rng: &mut R,
+    ) -> Result<SVector<f64, 8>, ObservationError> {
+        let pose = self.arm.forward(joints);
+        Ok(self.rig.observe_gripper(&pose.slid_out(self.slide), &pose.lights, rng)?.to_vector())
+    }
+
+    fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 5>) -> PostureError {
+        let pose = self.arm.forward(joints);
+        let cos = pose.normal.dot(&c.axis).abs().min(1.0);
+        PostureError {
+            position: (pose.slid_out(self.slide) - c.centre).norm(),
+            orientation_deg: Some(cos.acos().to_degrees()),
+        }
+    }
+}
+
+/// The arm without gripper seen through the rig (chapter 11): 4-D signals (the images of a
+/// point), 3 joints, the wrist as end effector. The cylinder's axis is ignored.
+#[derive(Clone, Copy, Debug)]
+pub struct WristPlant<'a> {
+    /// The arm.
+    pub arm: &'a WristArm,
+    /// The cameras.
+    pub rig: &'a StereoRig,
+}
+
+impl Plant<4, 3> for WristPlant<'_> {
+    fn target_signal<R: Rng + ?Sized>(
+        &self,
+        c: &Cylinder,
+        rng: &mut R,
+    ) -> Result<Vector4<f64>, ObservationError> {
+        self.rig.measure(&c.centre, rng)
+    }
+
+    fn effector_signal<R: Rng + ?Sized>(
+        &self,
+        joints: &SVector<f64, 3>,
+        rng: &mut R,
+    ) -> Result<Vector4<f64>, ObservationError> {
+        self.rig.measure(&self.arm.forward(joints).wrist, rng)
+    }
+
+    fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 3>) -> PostureError {
+        PostureError { position: (self.arm.forward(joints).wrist - c.centre).norm(), orientation_deg: None }
+    }
+}

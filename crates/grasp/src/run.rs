@@ -1,0 +1,202 @@
+//! The experiment: the training loop with tests every so many steps, learning paused
+//! (Fig. 12.7), and snapshots of the network for Figs. 12.5 and 12.6.
+
+use nested_som::NestedSom;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+
+use crate::config::{ExperimentConfig, Task};
+use crate::{ConfigError, Cylinder, GripperPlant, Learner, Plant, World, WristPlant};
+
+/// The mean errors of one test over the fixed test set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Training steps taken before the test.
+    pub step: usize,
+    /// Mean positioning error after the gross move and the corrections, in metres.
+    pub position_m: f64,
+    /// The same in per cent of the workspace length.
+    pub position_pct: f64,
+    /// Mean orientation error after the corrections, in degrees (`None` without gripper).
+    pub orientation_deg: Option<f64>,
+    /// Mean positioning error after the gross move alone, in metres.
+    pub gross_position_m: f64,
+    /// Mean orientation error after the gross move alone, in degrees.
+    pub gross_orientation_deg: Option<f64>,
+    /// Per level, the mean distance of the test signals to their winners' weights.
+    pub quantisation: Vec<f64>,
+    /// Test cylinders that could not be carried out (not seen), left out of the means.
+    pub failed: usize,
+}
+
+/// The network at one step, for the figures.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// Training steps taken.
+    pub step: usize,
+    /// The nested map then.
+    pub som: NestedSom,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// The tests, in step order.
+    pub evaluations: Vec<Evaluation>,
+    /// The snapshots, in step order (the configured steps and the last).
+    pub snapshots: Vec<Snapshot>,
+    /// Training cylinders skipped because they could not be seen (not counted as steps).
+    pub skipped_steps: usize,
+}
+
+impl RunReport {
+    /// The last test.
+    ///
+    /// # Panics
+    /// Never for a report made by [`run`], which always tests at the end.
+    #[must_use]
+    pub fn last(&self) -> &Evaluation {
+        self.evaluations.last().expect("a run always has a final test")
+    }
+}
+
+/// Draws the fixed test set of an experiment.
+#[must_use]
+pub fn test_set(config: &ExperimentConfig, world: &World) -> Vec<Cylinder> {
+    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed);
+    (0..config.evaluation.cylinders).map(|_| world.sample_cylinder(&mut rng)).collect()
+}
+
+/// Runs an experiment: initial state from `config.seed`, `config.steps` training steps, a test
+/// before the first step, after every `evaluation.every` steps and after the last. `observer`
+/// is told of every finished step (`(step, steps)`) and every test. Deterministic for a given
+/// config.
+///
+/// # Errors
+/// If the config does not validate, or a thousand training cylinders in a row cannot be seen.
+pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Result<RunReport, ConfigError> {
+    config.validate()?;
+    let world = World::new(&config.world)?;
+    match config.task {
+        Task::Gripper => {
+            let plant = GripperPlant {
+                arm: world.arm(),
+                rig: world.rig(),
+                cylinder_length: world.cylinder().length,
+                slide: config.learner.slide,
+            };
+            run_with::<8, 5, _>(config, &world, &plant, observer)
+        }
+        Task::Wrist => {
+            let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
+            run_with::<4, 3, _>(config, &world, &plant, observer)
+        }
+    }
+}
+
+/// What a run reports as it goes.
+#[derive(Clone, Copy, Debug)]
+pub enum Event<'a> {
+    /// A training step finished: steps taken, steps in all.
+    Step(usize, usize),
+    /// A test finished.
+    Evaluated(&'a Evaluation),
+}
+
+fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
+    config: &ExperimentConfig,
+    world: &World,
+    plant: &P,
+    observer: &mut dyn FnMut(Event<'_>),
+) -> Result<RunReport, ConfigError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut learner = Learner::<IN, OUT>::new(config, world, plant, &mut rng)?;
+    let tests = test_set(config, world);
+    let mut report = RunReport { evaluations: Vec::new(), snapshots: Vec::new(), skipped_steps: 0 };
+    let mut snapshot_steps: Vec<usize> = config.figures.snapshots.clone();
+    snapshot_steps.push(config.steps);
+    snapshot_steps.sort_unstable();
+    snapshot_steps.dedup();
+    let test = |learner: &Learner<IN, OUT>, report: &mut RunReport, observer: &mut dyn FnMut(Event<'_>)| {
+        let e = evaluate(learner, plant, world, &tests, config);
+        observer(Event::Evaluated(&e));
+        report.evaluations.push(e);
+    };
+    let snap = |learner: &Learner<IN, OUT>, report: &mut RunReport| {
+        if snapshot_steps.binary_search(&learner.step()).is_ok() {
+            report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
+        }
+    };
+    test(&learner, &mut report, observer);
+    snap(&learner, &mut report);
+    let mut unseen_in_a_row = 0;
+    while learner.step() < config.steps {
+        let cylinder = world.sample_cylinder(&mut rng);
+        match learner.train_step(plant, &cylinder, &mut rng) {
+            Ok(_) => unseen_in_a_row = 0,
+            Err(e) => {
+                report.skipped_steps += 1;
+                unseen_in_a_row += 1;
+                if unseen_in_a_row >= 1000 {
+                    return Err(ConfigError::new(
+                        "world",
+                        format!("1000 training cylinders in a row not carried out: {e}"),
+                    ));
+                }
+                continue;
+            }
+        }
+        let step = learner.step();
+        observer(Event::Step(step, config.steps));
+        if step % config.evaluation.every == 0 || step == config.steps {
+            test(&learner, &mut report, observer);
+        }
+        snap(&learner, &mut report);
+    }
+    Ok(report)
+}
+
+/// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the gross
+/// move and after `evaluation.corrections` corrective moves, and the per-level quantisation error.
+pub fn evaluate<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    world: &World,
+    tests: &[Cylinder],
+    config: &ExperimentConfig,
+) -> Evaluation {
+    // Camera noise in tests comes from its own stream, so tests never disturb training.
+    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed ^ (learner.step() as u64).rotate_left(32));
+    let depth = learner.som().depth();
+    let mut quantisation = vec![0.0; depth];
+    let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
+    for cylinder in tests {
+        let Ok(outcome) = learner.trial(plant, cylinder, config.evaluation.corrections, &mut rng) else {
+            failed += 1;
+            continue;
+        };
+        n += 1;
+        pos += outcome.error.position;
+        gpos += outcome.gross_error.position;
+        ori += outcome.error.orientation_deg.unwrap_or(0.0);
+        gori += outcome.gross_error.orientation_deg.unwrap_or(0.0);
+        if let Ok(u) = plant.target_signal(cylinder, &mut rng) {
+            let w = learner.som().winner(u.as_slice());
+            for (k, q) in quantisation.iter_mut().enumerate() {
+                *q += learner.som().distance(k, w.node(k), u.as_slice());
+            }
+        }
+    }
+    let n_f = n as f64;
+    let has_orientation = config.task == Task::Gripper;
+    Evaluation {
+        step: learner.step(),
+        position_m: pos / n_f,
+        position_pct: 100.0 * pos / n_f / world.workspace().length(),
+        orientation_deg: has_orientation.then_some(ori / n_f),
+        gross_position_m: gpos / n_f,
+        gross_orientation_deg: has_orientation.then_some(gori / n_f),
+        quantisation: quantisation.into_iter().map(|q| q / n_f).collect(),
+        failed,
+    }
+}

@@ -1,0 +1,261 @@
+//! The world model: the arm, the two cameras, the workspace and the cylinders presented in it.
+
+use kinematics::{Arm, GripperGeometry, LinkGeometry, WristArm};
+use nalgebra::{Point3, Vector3};
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+use stereo::{CameraSpec, Orientation, StereoRig};
+
+use crate::ConfigError;
+
+/// The box in which cylinder centres are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Workspace {
+    /// Lower corner.
+    pub min: Point3<f64>,
+    /// Upper corner.
+    pub max: Point3<f64>,
+}
+
+impl Default for Workspace {
+    /// The design brief's workspace: x in [0.3, 0.7], y in [-0.35, 0.35], z in [0, 0.2].
+    fn default() -> Self {
+        Self { min: Point3::new(0.3, -0.35, 0.0), max: Point3::new(0.7, 0.35, 0.2) }
+    }
+}
+
+impl Workspace {
+    /// The workspace's length, its longest side (0.7 for the default), to which positioning
+    /// errors are compared in per cent.
+    #[must_use]
+    pub fn length(&self) -> f64 {
+        (self.max - self.min).max()
+    }
+
+    /// Its centre.
+    #[must_use]
+    pub fn centre(&self) -> Point3<f64> {
+        nalgebra::center(&self.min, &self.max)
+    }
+
+    /// Its eight corners.
+    #[must_use]
+    pub fn corners(&self) -> [Point3<f64>; 8] {
+        let (a, b) = (self.min, self.max);
+        std::array::from_fn(|i| {
+            Point3::new(
+                if i & 1 == 0 { a.x } else { b.x },
+                if i & 2 == 0 { a.y } else { b.y },
+                if i & 4 == 0 { a.z } else { b.z },
+            )
+        })
+    }
+
+    /// A point drawn uniformly in the box.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Point3<f64> {
+        let mut p = self.min;
+        for i in 0..3 {
+            p[i] += (self.max[i] - self.min[i]) * rng.random::<f64>();
+        }
+        p
+    }
+}
+
+/// The cylinders presented: their size.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSpec {
+    /// Length of the axis segment. Default 0.1.
+    pub length: f64,
+    /// Radius (collision checks and the grasp success test). Default 0.02.
+    pub radius: f64,
+}
+
+impl Default for CylinderSpec {
+    fn default() -> Self {
+        Self { length: 0.1, radius: 0.02 }
+    }
+}
+
+/// One cylinder in the workspace.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cylinder {
+    /// Centre of its axis.
+    pub centre: Point3<f64>,
+    /// Unit axis direction (the sign carries no meaning).
+    pub axis: Vector3<f64>,
+}
+
+/// A unit vector uniform on the sphere.
+pub fn random_unit_vector<R: Rng + ?Sized>(rng: &mut R) -> Vector3<f64> {
+    let z = 2.0 * rng.random::<f64>() - 1.0;
+    let azimuth = std::f64::consts::TAU * rng.random::<f64>();
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    Vector3::new(r * azimuth.cos(), r * azimuth.sin(), z)
+}
+
+/// A standard normal number (Box-Muller, one of the pair).
+pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The serialisable description of the world; [`World::new`] checks it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Shoulder and links.
+    pub links: LinkGeometry,
+    /// Gripper (ignored by the arm without gripper).
+    pub gripper: GripperGeometry,
+    /// Camera 1 and camera 2.
+    pub cameras: [CameraSpec; 2],
+    /// Where cylinder centres are drawn.
+    pub workspace: Workspace,
+    /// The cylinders' size.
+    pub cylinder: CylinderSpec,
+}
+
+impl Default for WorldConfig {
+    /// The design brief's world.
+    fn default() -> Self {
+        let camera = |position: Point3<f64>| CameraSpec {
+            position,
+            orientation: Orientation::LookAt { target: Point3::new(0.5, 0.0, 0.1), up: Vector3::z() },
+            focal: 4.0,
+            pixel_pitch: None,
+            noise_sigma: 0.0,
+        };
+        Self {
+            links: LinkGeometry::default(),
+            gripper: GripperGeometry::default(),
+            cameras: [camera(Point3::new(0.5, -1.4, 0.7)), camera(Point3::new(-0.5, 0.3, 1.0))],
+            workspace: Workspace::default(),
+            cylinder: CylinderSpec::default(),
+        }
+    }
+}
+
+/// The world: both arms, the stereo rig, the workspace and the cylinders' size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct World {
+    arm: Arm,
+    wrist_arm: WristArm,
+    rig: StereoRig,
+    workspace: Workspace,
+    cylinder: CylinderSpec,
+}
+
+impl Default for World {
+    fn default() -> Self {
+        Self::new(&WorldConfig::default()).expect("the default world is valid")
+    }
+}
+
+impl World {
+    /// The world a config describes.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the field: invalid geometry or camera, an empty or inverted
+    /// workspace, a workspace corner behind a camera or out of the arm's reach, a cylinder
+    /// size that is not positive.
+    pub fn new(config: &WorldConfig) -> Result<Self, ConfigError> {
+        let geometry =
+            |e: kinematics::GeometryError| ConfigError::new(format!("world.{}", e.field), e.to_string());
+        let arm = Arm::new(config.links, config.gripper).map_err(geometry)?;
+        let wrist_arm = WristArm::new(config.links).map_err(geometry)?;
+        let rig = StereoRig::from_specs(&config.cameras)
+            .map_err(|(i, e)| ConfigError::new(format!("world.cameras[{i}]"), e.to_string()))?;
+        let ws = config.workspace;
+        for i in 0..3 {
+            let axis = ["x", "y", "z"][i];
+            if !(ws.min[i].is_finite() && ws.max[i].is_finite()) {
+                return Err(ConfigError::new(format!("world.workspace.min.{axis}"), "not finite"));
+            }
+            if ws.min[i] > ws.max[i] {
+                return Err(ConfigError::new(
+                    format!("world.workspace.max.{axis}"),
+                    format!("{} is below min {}", ws.max[i], ws.min[i]),
+                ));
+            }
+        }
+        if ws.length() <= 0.0 {
+            return Err(ConfigError::new("world.workspace", "has no extent"));
+        }
+        for corner in ws.corners() {
+            for (i, cam) in rig.cameras().iter().enumerate() {
+                let depth = cam.depth(&corner);
+                if depth <= stereo::MIN_DEPTH {
+                    return Err(ConfigError::new(
+                        format!("world.cameras[{i}]"),
+                        format!(
+                            "workspace corner ({}, {}, {}) is behind the camera (depth {depth})",
+                            corner.x, corner.y, corner.z
+                        ),
+                    ));
+                }
+            }
+            let reach = (corner - config.links.shoulder).norm();
+            if reach > config.links.max_reach() || reach < config.links.min_reach() {
+                return Err(ConfigError::new(
+                    "world.workspace",
+                    format!(
+                        "corner ({}, {}, {}) at distance {reach} from the shoulder is outside the arm's reach [{}, {}]",
+                        corner.x,
+                        corner.y,
+                        corner.z,
+                        config.links.min_reach(),
+                        config.links.max_reach()
+                    ),
+                ));
+            }
+        }
+        for (field, v) in [("length", config.cylinder.length), ("radius", config.cylinder.radius)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ConfigError::new(
+                    format!("world.cylinder.{field}"),
+                    format!("{v} must be finite and positive"),
+                ));
+            }
+        }
+        Ok(Self { arm, wrist_arm, rig, workspace: ws, cylinder: config.cylinder })
+    }
+
+    /// The arm with gripper.
+    #[must_use]
+    pub const fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    /// The arm without gripper (chapter 11).
+    #[must_use]
+    pub const fn wrist_arm(&self) -> &WristArm {
+        &self.wrist_arm
+    }
+
+    /// The two cameras.
+    #[must_use]
+    pub const fn rig(&self) -> &StereoRig {
+        &self.rig
+    }
+
+    /// The workspace.
+    #[must_use]
+    pub const fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+
+    /// The cylinders' size.
+    #[must_use]
+    pub const fn cylinder(&self) -> &CylinderSpec {
+        &self.cylinder
+    }
+
+    /// A cylinder with its centre uniform in the workspace and its axis uniform on the sphere.
+    pub fn sample_cylinder<R: Rng + ?Sized>(&self, rng: &mut R) -> Cylinder {
+        let centre = self.workspace.sample(rng);
+        Cylinder { centre, axis: random_unit_vector(rng) }
+    }
+}
