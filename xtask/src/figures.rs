@@ -1,12 +1,235 @@
-//! The figures: Fig. 12.5 (the super-lattice in both focal planes), Fig. 12.6 (one subnet's
-//! orientation weights in both cameras' planes), Fig. 12.7 (both errors against steps).
+//! The figures, as SVG and PNG: Fig. 12.5 (the top lattice in both cameras' focal planes),
+//! Fig. 12.6 (one sub-lattice's orientation weights in both cameras' orientation planes) and
+//! Fig. 12.7 (both errors against training steps).
 
 use std::path::Path;
 
-use grasp::{ExperimentConfig, RunReport};
+use grasp::{ExperimentConfig, RunReport, Snapshot, World};
+use nested_som::NestedSom;
 
 use crate::Failure;
+use crate::files::write_atomic;
+use crate::svg::{Panel, Svg, to_png};
 
-pub fn write_all(_out: &Path, _config: &ExperimentConfig, _report: &RunReport) -> Result<(), Failure> {
+/// Writes every figure the run supports into `out`.
+pub fn write_all(out: &Path, config: &ExperimentConfig, report: &RunReport) -> Result<(), Failure> {
+    let world = World::new(&config.world).map_err(|e| Failure::Input(e.to_string()))?;
+    save(out, "fig12_5", &fig12_5(config, &world, &report.snapshots))?;
+    if let Some(svg) = fig12_6(config, &report.snapshots) {
+        save(out, "fig12_6", &svg)?;
+    }
+    save(out, "fig12_7", &fig12_7(config, report))?;
     Ok(())
+}
+
+fn save(out: &Path, name: &str, svg: &str) -> Result<(), Failure> {
+    write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
+    let png = to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}")))?;
+    write_atomic(&out.join(format!("{name}.png")), &png)
+}
+
+/// Lines between adjacent units of `som`'s lattice at `level`, among the nodes `nodes`.
+fn lattice_edges(som: &NestedSom, level: usize, nodes: std::ops::Range<usize>) -> Vec<(usize, usize)> {
+    let lattice = som.lattice(level);
+    let size = lattice.size();
+    let mut edges = Vec::new();
+    for a in nodes.clone() {
+        for b in a + 1..nodes.end {
+            if lattice.adjacent(a % size, b % size) {
+                edges.push((a, b));
+            }
+        }
+    }
+    edges
+}
+
+/// A range covering `values` with a margin, of at least `min_span`.
+fn range_of(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let mid = 0.5 * (lo + hi);
+    let half = (0.5 * (hi - lo)).max(0.5 * min_span) * 1.08;
+    (mid - half, mid + half)
+}
+
+/// Fig. 12.5: the weights `w_r` of the top lattice projected on the focal planes of camera 1
+/// (left) and camera 2 (right), adjacent nodes joined, at each snapshot (rows); the
+/// workspace's edges in grey for reference.
+fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> String {
+    let corners = world.workspace().corners();
+    let images: Vec<_> = corners.iter().filter_map(|c| world.rig().project(c).ok()).collect();
+    let box_edges: Vec<(usize, usize)> =
+        (0..8).flat_map(|a| (0..3).map(move |bit| (a, a | (1 << bit)))).filter(|(a, b)| a != b).collect();
+    let (cell, gap, left, top) = (300.0, 70.0, 70.0, 50.0);
+    let rows = snapshots.len();
+    let mut svg = Svg::new(left + 2.0 * cell + gap + 30.0, top + rows as f64 * (cell + gap) + 10.0);
+    for cam in 0..2 {
+        // One range per camera for all rows, equal in x and y.
+        let data = snapshots
+            .iter()
+            .flat_map(|s| {
+                s.som.level_weights(0).chunks_exact(4).flat_map(move |w| [w[2 * cam], w[2 * cam + 1]])
+            })
+            .chain(images.iter().flat_map(|p| [p[2 * cam], p[2 * cam + 1]]));
+        let all: Vec<f64> = data.collect();
+        let xs = range_of(all.iter().step_by(2).copied(), 0.1);
+        let ys = range_of(all.iter().skip(1).step_by(2).copied(), 0.1);
+        let half = (xs.1 - xs.0).max(ys.1 - ys.0) / 2.0;
+        let (cx, cy) = ((xs.0 + xs.1) / 2.0, (ys.0 + ys.1) / 2.0);
+        for (row, snap) in snapshots.iter().enumerate() {
+            let panel = Panel {
+                left: left + cam as f64 * (cell + gap),
+                top: top + row as f64 * (cell + gap),
+                width: cell,
+                height: cell,
+                x: (cx - half, cx + half),
+                y: (cy - half, cy + half),
+            };
+            for &(a, b) in &box_edges {
+                if let (Some(p), Some(q)) = (images.get(a), images.get(b)) {
+                    svg.line(
+                        panel.map(p[2 * cam], p[2 * cam + 1]),
+                        panel.map(q[2 * cam], q[2 * cam + 1]),
+                        "#bbbbbb",
+                        1.0,
+                    );
+                }
+            }
+            let w = |n: usize| {
+                let v = snap.som.weight(0, n);
+                panel.map(v[2 * cam], v[2 * cam + 1])
+            };
+            for (a, b) in lattice_edges(&snap.som, 0, 0..snap.som.node_count(0)) {
+                svg.line(w(a), w(b), "#1f4e9c", 1.0);
+            }
+            for n in 0..snap.som.node_count(0) {
+                svg.circle(w(n), 2.2, "#1f4e9c");
+            }
+            panel.axes(
+                &mut svg,
+                &format!("camera {} image x", cam + 1),
+                &format!("camera {} image y", cam + 1),
+                &format!("camera {}, step {}", cam + 1, snap.step),
+            );
+        }
+    }
+    svg.text(
+        (left + cell + gap / 2.0, 20.0),
+        &format!(
+            "Fig. 12.5 ({}): top lattice {:?} in the focal planes",
+            config.name, config.network.levels[0].shape
+        ),
+        14.0,
+        "middle",
+        0.0,
+    );
+    svg.finish()
+}
+
+/// The level-(depth-2) node whose leaf lattice Fig. 12.6 shows: the configured top-level node,
+/// then child 0 at every level in between.
+fn shown_parent(config: &ExperimentConfig, som: &NestedSom) -> usize {
+    let mut node = config.subnet_index();
+    for k in 1..som.depth() - 1 {
+        node *= som.lattice(k).size();
+    }
+    node
+}
+
+/// Fig. 12.6: the orientation weights `z_rp` of one sub-lattice, components 1-2 (camera 1's
+/// orientation plane, left) and 3-4 (camera 2's, right), in the square [-1, 1]^2 with the unit
+/// circle dashed, at each snapshot (rows). `None` for a map of depth 1.
+fn fig12_6(config: &ExperimentConfig, snapshots: &[Snapshot]) -> Option<String> {
+    let first = &snapshots.first()?.som;
+    let last = first.depth().checked_sub(1).filter(|&l| l > 0)?;
+    let spec = first.spec();
+    if spec.levels[last].input.len() != 4 {
+        return None;
+    }
+    let parent = shown_parent(config, first);
+    let size = first.lattice(last).size();
+    let nodes = parent * size..(parent + 1) * size;
+    let (cell, gap, left, top) = (240.0, 70.0, 70.0, 50.0);
+    let rows = snapshots.len();
+    let mut svg = Svg::new(left + 2.0 * cell + gap + 30.0, top + rows as f64 * (cell + gap) + 10.0);
+    for cam in 0..2 {
+        for (row, snap) in snapshots.iter().enumerate() {
+            let panel = Panel {
+                left: left + cam as f64 * (cell + gap),
+                top: top + row as f64 * (cell + gap),
+                width: cell,
+                height: cell,
+                x: (-1.0, 1.0),
+                y: (-1.0, 1.0),
+            };
+            svg.ring(panel.map(0.0, 0.0), cell / 2.0, cell / 2.0, "#999999");
+            svg.line(panel.map(-1.0, 0.0), panel.map(1.0, 0.0), "#dddddd", 1.0);
+            svg.line(panel.map(0.0, -1.0), panel.map(0.0, 1.0), "#dddddd", 1.0);
+            let z = |n: usize| {
+                let v = snap.som.weight(last, n);
+                panel.map(v[2 * cam], v[2 * cam + 1])
+            };
+            for (a, b) in lattice_edges(&snap.som, last, nodes.clone()) {
+                svg.line(z(a), z(b), "#b5351b", 1.5);
+            }
+            for n in nodes.clone() {
+                svg.circle(z(n), 3.0, "#b5351b");
+            }
+            let (xl, yl) = if cam == 0 { ("x_x1", "x_y1") } else { ("x_x2", "x_y2") };
+            panel.axes(&mut svg, xl, yl, &format!("camera {}, step {}", cam + 1, snap.step));
+        }
+    }
+    svg.text(
+        (left + cell + gap / 2.0, 20.0),
+        &format!("Fig. 12.6 ({}): sub-lattice of node {:?}", config.name, config.figures.subnet),
+        14.0,
+        "middle",
+        0.0,
+    );
+    Some(svg.finish())
+}
+
+/// Fig. 12.7: the mean positioning error (in % of the workspace length) and the mean
+/// orientation error (degrees) of the tests against training steps.
+fn fig12_7(config: &ExperimentConfig, report: &RunReport) -> String {
+    let evals = &report.evaluations;
+    let has_orientation = evals.iter().any(|e| e.orientation_deg.is_some());
+    let (w, h, left, top, gap) = (420.0, 300.0, 80.0, 50.0, 90.0);
+    let panels = if has_orientation { 2.0 } else { 1.0 };
+    let mut svg = Svg::new(left + panels * (w + gap), top + h + 60.0);
+    let steps = config.steps as f64;
+    let mut draw = |index: f64, values: Vec<(f64, f64)>, label: &str, title: &str, colour: &str| {
+        let max = values.iter().map(|v| v.1).fold(0.0, f64::max);
+        let panel = Panel {
+            left: left + index * (w + gap),
+            top,
+            width: w,
+            height: h,
+            x: (0.0, steps),
+            y: (0.0, max * 1.05),
+        };
+        let pts: Vec<_> = values.iter().map(|&(x, y)| panel.map(x, y)).collect();
+        svg.polyline(&pts, colour, 1.5);
+        panel.axes(&mut svg, "learning steps", label, title);
+        // The final value, written in the panel.
+        if let Some(&(_, y)) = values.last() {
+            svg.text((panel.left + w - 8.0, top + 20.0), &format!("final {y:.3}"), 11.0, "end", 0.0);
+        }
+    };
+    let pos = evals.iter().map(|e| (e.step as f64, e.position_pct)).collect();
+    draw(0.0, pos, "positioning error (% of workspace length)", "positioning error", "#1f4e9c");
+    if has_orientation {
+        let ori = evals.iter().filter_map(|e| Some((e.step as f64, e.orientation_deg?))).collect();
+        draw(1.0, ori, "orientation error (degrees)", "orientation error", "#b5351b");
+    }
+    svg.text(
+        (left + panels * (w + gap) / 2.0 - gap / 2.0, 20.0),
+        &format!(
+            "Fig. 12.7 ({}, seed {}): mean errors of {} test cylinders, learning paused",
+            config.name, config.seed, config.evaluation.cylinders
+        ),
+        14.0,
+        "middle",
+        0.0,
+    );
+    svg.finish()
 }

@@ -4,6 +4,7 @@
 mod experiment;
 mod figures;
 mod files;
+mod svg;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -1,0 +1,155 @@
+//! A small SVG writer for the figures: panels with linear axes, lines, points and text, and
+//! rasterisation to PNG with a bundled font.
+
+use std::fmt::Write as _;
+
+/// The font used for all text, bundled so that figures render the same everywhere.
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// An SVG document being written.
+pub struct Svg {
+    width: f64,
+    height: f64,
+    body: String,
+}
+
+impl Svg {
+    pub fn new(width: f64, height: f64) -> Self {
+        let mut body = String::new();
+        let _ = writeln!(body, r#"<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>"#);
+        Self { width, height, body }
+    }
+
+    pub fn line(&mut self, a: (f64, f64), b: (f64, f64), stroke: &str, width: f64) {
+        let _ = writeln!(
+            self.body,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{stroke}" stroke-width="{width}"/>"#,
+            a.0, a.1, b.0, b.1
+        );
+    }
+
+    pub fn polyline(&mut self, points: &[(f64, f64)], stroke: &str, width: f64) {
+        let mut pts = String::new();
+        for p in points {
+            let _ = write!(pts, "{:.2},{:.2} ", p.0, p.1);
+        }
+        let _ = writeln!(
+            self.body,
+            r#"<polyline points="{pts}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-linejoin="round"/>"#
+        );
+    }
+
+    pub fn circle(&mut self, c: (f64, f64), r: f64, fill: &str) {
+        let _ = writeln!(self.body, r#"<circle cx="{:.2}" cy="{:.2}" r="{r}" fill="{fill}"/>"#, c.0, c.1);
+    }
+
+    pub fn ring(&mut self, c: (f64, f64), rx: f64, ry: f64, stroke: &str) {
+        let _ = writeln!(
+            self.body,
+            r#"<ellipse cx="{:.2}" cy="{:.2}" rx="{rx:.2}" ry="{ry:.2}" fill="none" stroke="{stroke}" stroke-width="0.8" stroke-dasharray="3,3"/>"#,
+            c.0, c.1
+        );
+    }
+
+    pub fn rect(&mut self, x: f64, y: f64, w: f64, h: f64, stroke: &str) {
+        let _ = writeln!(
+            self.body,
+            r#"<rect x="{x:.2}" y="{y:.2}" width="{w:.2}" height="{h:.2}" fill="none" stroke="{stroke}" stroke-width="1"/>"#
+        );
+    }
+
+    /// Text at `p`; `anchor` is `start`, `middle` or `end`; `rotate` in degrees.
+    pub fn text(&mut self, p: (f64, f64), s: &str, size: f64, anchor: &str, rotate: f64) {
+        let s = s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+        let _ = writeln!(
+            self.body,
+            r#"<text x="{:.2}" y="{:.2}" font-family="DejaVu Sans" font-size="{size}" text-anchor="{anchor}" transform="rotate({rotate} {:.2} {:.2})">{s}</text>"#,
+            p.0, p.1, p.0, p.1
+        );
+    }
+
+    pub fn finish(self) -> String {
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n{}</svg>\n",
+            self.body,
+            w = self.width,
+            h = self.height
+        )
+    }
+}
+
+/// Renders an SVG document to PNG at `scale` pixels per SVG unit.
+pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    let mut options = usvg::Options::default();
+    options.fontdb_mut().load_font_data(FONT.to_vec());
+    options.font_family = "DejaVu Sans".into();
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
+    let size = tree.size().to_int_size().scale_by(scale).ok_or("empty figure")?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("figure too large")?;
+    resvg::render(&tree, tiny_skia::Transform::from_scale(scale, scale), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| e.to_string())
+}
+
+/// A rectangle of the page showing data ranges `x` and `y` on linear axes.
+pub struct Panel {
+    pub left: f64,
+    pub top: f64,
+    pub width: f64,
+    pub height: f64,
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+}
+
+impl Panel {
+    /// Page position of the data point `(x, y)`.
+    pub fn map(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            self.left + (x - self.x.0) / (self.x.1 - self.x.0) * self.width,
+            self.top + self.height - (y - self.y.0) / (self.y.1 - self.y.0) * self.height,
+        )
+    }
+
+    /// Frame, ticks with labels, axis labels and a title.
+    pub fn axes(&self, svg: &mut Svg, x_label: &str, y_label: &str, title: &str) {
+        svg.rect(self.left, self.top, self.width, self.height, "black");
+        for t in ticks(self.x.0, self.x.1) {
+            let (px, py) = self.map(t, self.y.0);
+            svg.line((px, py), (px, py + 4.0), "black", 1.0);
+            svg.text((px, py + 15.0), &tick_label(t), 10.0, "middle", 0.0);
+        }
+        for t in ticks(self.y.0, self.y.1) {
+            let (px, py) = self.map(self.x.0, t);
+            svg.line((px - 4.0, py), (px, py), "black", 1.0);
+            svg.text((px - 6.0, py + 3.5), &tick_label(t), 10.0, "end", 0.0);
+        }
+        svg.text((self.left + self.width / 2.0, self.top + self.height + 32.0), x_label, 11.0, "middle", 0.0);
+        let (cx, cy) = (self.left - 42.0, self.top + self.height / 2.0);
+        svg.text((cx, cy), y_label, 11.0, "middle", -90.0);
+        svg.text((self.left + self.width / 2.0, self.top - 8.0), title, 12.0, "middle", 0.0);
+    }
+}
+
+/// About five round tick values covering `[lo, hi]`.
+pub fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = hi - lo;
+    if !(span.is_finite() && span > 0.0) {
+        return vec![lo];
+    }
+    let raw = span / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * span {
+        out.push(if t.abs() < 1e-12 * span { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+fn tick_label(t: f64) -> String {
+    let s = format!("{t:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
