@@ -309,6 +309,47 @@ impl ExperimentConfig {
         Ok(())
     }
 
+    /// The chapter-12 experiment of the seed (section 12.6) in the design brief's world: a
+    /// 4x7x2 super-lattice of 3x3 sub-lattices, the seed's schedule, 10,000 steps, tests of
+    /// 1000 cylinders every 100 steps. `configs/chapter12.ron` holds the same numbers.
+    #[must_use]
+    pub fn chapter12() -> Self {
+        let exp = Schedule::exponential;
+        let level = |shape: Vec<usize>, input: Range<usize>, width: Schedule, init: LevelInit| LevelConfig {
+            shape,
+            input,
+            rate: exp(1.0, 0.01),
+            width,
+            output_width: exp(1.0, 0.3),
+            init,
+        };
+        Self {
+            name: "chapter12".into(),
+            seed: 1,
+            steps: 10_000,
+            task: Task::Gripper,
+            world: WorldConfig::default(),
+            network: NetworkConfig {
+                levels: vec![
+                    level(vec![4, 7, 2], 0..4, exp(1.5, 0.3), LevelInit::Samples),
+                    level(vec![3, 3], 4..8, exp(1.0, 0.1), LevelInit::Uniform { low: -1.0, high: 1.0 }),
+                ],
+                cutoff: 0.0,
+            },
+            learner: LearnerConfig {
+                output_rate: exp(0.8, 0.4),
+                delta1: 1.0,
+                min_dv_norm2: 1e-14,
+                initial_posture: vec![0.0, 0.6, -2.0, 1.2, 0.0],
+                posture_noise: 0.1,
+                matrix_std: 0.1,
+                slide: 0.0,
+            },
+            evaluation: EvaluationConfig { every: 100, cylinders: 1000, seed: 1_000_001, corrections: 1 },
+            figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
+        }
+    }
+
     /// Index in the top level of the node [`FiguresConfig::subnet`] names (row-major).
     #[must_use]
     pub fn subnet_index(&self) -> usize {
