@@ -95,6 +95,18 @@ impl Run {
         if !self.no_figures {
             crate::figures::write_all(&out, &config, &report)?;
         }
+        for g in &report.grasps {
+            let st = &g.stats;
+            eprintln!(
+                "grasps ({:?}): success {:.1} %, collisions: transit {:.1} %, pre-grasp {:.1} %, approach {:.1} %; from below {:.1} %",
+                st.approach,
+                100.0 * st.success_rate,
+                100.0 * st.transit_collision_rate,
+                100.0 * st.pregrasp_collision_rate,
+                100.0 * st.approach_collision_rate,
+                100.0 * st.from_below_share
+            );
+        }
         let last = report.last();
         eprintln!(
             "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {wall:.2} s; results in {}",
@@ -155,6 +167,14 @@ fn summary_json(config: &ExperimentConfig, report: &RunReport, wall: f64) -> Res
             "failed_tests": last.failed,
         },
         "skipped_training_cylinders": report.skipped_steps,
+        "grasps": report.grasps.iter().map(|g| serde_json::json!({
+            "stats": g.stats,
+            "network_final_test": {
+                "position_m": g.network.position_m,
+                "position_pct_of_workspace": g.network.position_pct,
+                "orientation_deg": g.network.orientation_deg,
+            },
+        })).collect::<Vec<_>>(),
         "wall_time_s": wall,
         "config": config,
     });

@@ -106,6 +106,50 @@ impl NetworkConfig {
     }
 }
 
+/// Which movements a training step makes and learns from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Training {
+    /// Section 12.5: gross move, one corrective move (12.9) on the controlled point, learning
+    /// by (12.10).
+    Reach,
+    /// Section 12.7: gross move with the slid-out point, then the first approach move
+    /// `dphi = gain A (u~ - v~'_i)` with `v~'_i` the signal of the gripper centre; learning by
+    /// (12.13) and the rank-one form of (12.15). The seed's `gain` is `gamma_1 = 0.5`.
+    Approach {
+        /// Step size of the first approach move.
+        gain: f64,
+    },
+}
+
+/// The grasp strategy of section 12.7 and its tests.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspConfig {
+    /// Posture every grasp starts from (the arm raised above the workspace).
+    pub rest_posture: Vec<f64>,
+    /// Approach move `n` (from 1) has step size `gain_base + gain_step n`, capped at
+    /// `gain_max`; the seed's 0.3 + 0.2 n.
+    pub gain_base: f64,
+    /// See `gain_base`.
+    pub gain_step: f64,
+    /// See `gain_base`.
+    pub gain_max: f64,
+    /// Most approach moves (the seed makes 3).
+    pub max_moves: usize,
+    /// The approach stops early once `|u~ - v~'|` (target signal against the gripper centre's)
+    /// falls below this; 0 never stops early.
+    pub tolerance: f64,
+    /// Largest orientation error of a successful grasp, in degrees.
+    pub success_angle_deg: f64,
+    /// Paths are checked at postures between which no point of the arm moves farther than this
+    /// (metres).
+    pub path_resolution: f64,
+    /// Also train a network on the gripper centre (no slid-out point, reaching) and test the
+    /// direct approach with it (gross move plus plain corrections) for comparison.
+    pub compare_direct: bool,
+}
+
 /// The output layer and the movements of a training step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -126,6 +170,8 @@ pub struct LearnerConfig {
     /// How far in front of the gripper centre the controlled point lies (0: reaching; the grasp
     /// strategy slides it out). Gripper task only.
     pub slide: f64,
+    /// Which movements a training step makes and learns from.
+    pub training: Training,
 }
 
 /// Testing with learning paused.
@@ -174,6 +220,9 @@ pub struct ExperimentConfig {
     pub evaluation: EvaluationConfig,
     /// Figures.
     pub figures: FiguresConfig,
+    /// The grasp strategy, tested after training (gripper task only); absent: no grasps.
+    #[serde(default)]
+    pub grasp: Option<GraspConfig>,
 }
 
 /// A config value that does not make sense, with its field path.
@@ -270,6 +319,20 @@ impl ExperimentConfig {
                 "the arm without gripper has no axis to slide along",
             ));
         }
+        if let Training::Approach { gain } = l.training {
+            if self.task != Task::Gripper {
+                return Err(ConfigError::new("learner.training", "the approach needs the arm with gripper"));
+            }
+            if !(gain.is_finite() && gain > 0.0) {
+                return Err(ConfigError::new(
+                    "learner.training.gain",
+                    format!("{gain} must be finite and positive"),
+                ));
+            }
+        }
+        if let Some(g) = &self.grasp {
+            self.validate_grasp(g)?;
+        }
         let e = &self.evaluation;
         if e.every == 0 {
             return Err(ConfigError::new("evaluation.every", "must be at least 1"));
@@ -344,10 +407,52 @@ impl ExperimentConfig {
                 posture_noise: 0.1,
                 matrix_std: 0.1,
                 slide: 0.0,
+                training: Training::Reach,
             },
             evaluation: EvaluationConfig { every: 100, cylinders: 1000, seed: 1_000_001, corrections: 1 },
             figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
+            grasp: None,
         }
+    }
+
+    fn validate_grasp(&self, g: &GraspConfig) -> Result<(), ConfigError> {
+        if self.task != Task::Gripper {
+            return Err(ConfigError::new("grasp", "grasps need the arm with gripper"));
+        }
+        if g.rest_posture.len() != 5 {
+            return Err(ConfigError::new(
+                "grasp.rest_posture",
+                format!("{} angles for 5 joints", g.rest_posture.len()),
+            ));
+        }
+        if let Some(i) = g.rest_posture.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError::new(format!("grasp.rest_posture[{i}]"), "not finite"));
+        }
+        for (field, v) in [("gain_base", g.gain_base), ("gain_step", g.gain_step), ("tolerance", g.tolerance)]
+        {
+            finite_non_negative(&format!("grasp.{field}"), v)?;
+        }
+        for (field, v) in [("gain_max", g.gain_max), ("path_resolution", g.path_resolution)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ConfigError::new(
+                    format!("grasp.{field}"),
+                    format!("{v} must be finite and positive"),
+                ));
+            }
+        }
+        if g.gain_base + g.gain_step <= 0.0 {
+            return Err(ConfigError::new("grasp.gain_base", "the first approach move has step size 0"));
+        }
+        if g.max_moves == 0 {
+            return Err(ConfigError::new("grasp.max_moves", "must be at least 1"));
+        }
+        if !(g.success_angle_deg.is_finite() && g.success_angle_deg > 0.0 && g.success_angle_deg <= 90.0) {
+            return Err(ConfigError::new(
+                "grasp.success_angle_deg",
+                format!("{} must be in (0, 90]", g.success_angle_deg),
+            ));
+        }
+        Ok(())
     }
 
     /// Index in the top level of the node [`FiguresConfig::subnet`] names (row-major).

@@ -170,13 +170,60 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         let v_i = plant.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
         let dphi = self.maps.correction(leaf, &u, &v_i, 1.0);
         let v_f = plant.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?;
-        let estimate = self.maps.estimate(leaf, &u, &v_i, &dphi, &(v_f - v_i), &self.rule);
+        self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
+        Ok(leaf)
+    }
+
+    /// One training step of the grasp strategy (section 12.7) on `cylinder`: the gross move
+    /// (12.8) puts the slid-out point (`slid`) on the cylinder; the first approach move
+    /// `dphi = gain A (u~ - v~'_i)` (12.12) then steers the gripper centre (`centre`, the same
+    /// arm without the slide) towards it; learning by (12.13), `phi* = phi + delta1 A (u~ - v~_i)`
+    /// with `v~_i` the slid point's signal after the gross move, and by the rank-one form of
+    /// (12.15), `A* = A + (dphi - A dv) dv^T / |dv|^2` with `dv` the change of the slid point's
+    /// signal over the approach move. Does not allocate.
+    ///
+    /// # Errors
+    /// If the cameras cannot see the cylinder or the arm; nothing is learned then.
+    pub fn train_step_approach<P: Plant<IN, OUT>, Q: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &mut self,
+        slid: &P,
+        centre: &Q,
+        gain: f64,
+        cylinder: &Cylinder,
+        rng: &mut R,
+    ) -> Result<usize, TrialError> {
+        let u = slid.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
+        let (leaf, phi_i, winner) = self.gross_move(&u);
+        let v_i = slid.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
+        let v_centre = centre.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
+        let dphi = self.maps.correction(leaf, &u, &v_centre, gain);
+        let v_f = slid.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?;
+        self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
+        Ok(leaf)
+    }
+
+    /// The estimate (12.10) and the adaptation of map (12.4)-(12.6) and outputs (12.11).
+    fn learn(
+        &mut self,
+        winner: &nested_som::Winner,
+        u: &SVector<f64, IN>,
+        v_i: &SVector<f64, IN>,
+        dphi: &SVector<f64, OUT>,
+        dv: &SVector<f64, IN>,
+    ) {
+        let estimate = self.maps.estimate(winner.leaf(), u, v_i, dphi, dv, &self.rule);
         let progress = self.progress();
-        self.som.prepare(&winner, progress, &mut self.nb);
+        self.som.prepare(winner, progress, &mut self.nb);
         self.som.adapt(u.as_slice(), &self.nb);
         self.maps.adapt(&estimate, self.nb.outputs(), self.output_rate.value(progress));
         self.step += 1;
-        Ok(leaf)
+    }
+
+    /// Winner and gross move (12.8) for the target signal `u`: the leaf and the joint angles.
+    #[must_use]
+    pub fn gross(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>) {
+        let (leaf, phi, _) = self.gross_move(u);
+        (leaf, phi)
     }
 
     /// A test trial without learning: gross move and `corrections` corrective moves, with the

@@ -1,16 +1,19 @@
 #![doc = include_str!("../README.md")]
 
+pub mod collision;
 mod config;
 mod learner;
 mod plant;
 mod run;
+mod strategy;
 mod world;
 
 pub use config::{
-    ConfigError, EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, LevelConfig, LevelInit,
-    NetworkConfig, Task,
+    ConfigError, EvaluationConfig, ExperimentConfig, FiguresConfig, GraspConfig, LearnerConfig, LevelConfig,
+    LevelInit, NetworkConfig, Task, Training,
 };
 pub use learner::{Learner, TrialError, TrialOutcome};
 pub use plant::{GripperPlant, Plant, PostureError, WristPlant};
-pub use run::{Evaluation, Event, RunReport, Snapshot, evaluate, run, test_set};
+pub use run::{Evaluation, Event, GraspResult, RunReport, Snapshot, evaluate, run, test_set};
+pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats};
 pub use world::{Cylinder, CylinderSpec, Workspace, World, WorldConfig, random_unit_vector, standard_normal};

@@ -5,8 +5,9 @@ use nested_som::NestedSom;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
-use crate::config::{ExperimentConfig, Task};
-use crate::{ConfigError, Cylinder, GripperPlant, Learner, Plant, World, WristPlant};
+use crate::config::{ExperimentConfig, Task, Training};
+use crate::strategy::{Approach, GraspOutcome, GraspStats, grasp_stats};
+use crate::{ConfigError, Cylinder, GripperPlant, Learner, Plant, TrialError, World, WristPlant};
 
 /// The mean errors of one test over the fixed test set.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,6 +48,21 @@ pub struct RunReport {
     pub snapshots: Vec<Snapshot>,
     /// Training cylinders skipped because they could not be seen (not counted as steps).
     pub skipped_steps: usize,
+    /// Grasp tests after training: the configured strategy, then the direct approach if asked.
+    pub grasps: Vec<GraspResult>,
+}
+
+/// The grasp tests of one strategy.
+#[derive(Clone, Debug)]
+pub struct GraspResult {
+    /// The statistics over the test set.
+    pub stats: GraspStats,
+    /// The first successful grasp of the test set, if any, with its cylinder.
+    pub success_example: Option<(Cylinder, GraspOutcome)>,
+    /// The first failed grasp of the test set, if any, with its cylinder.
+    pub failure_example: Option<(Cylinder, GraspOutcome)>,
+    /// Final reaching test of the network this strategy used.
+    pub network: Evaluation,
 }
 
 impl RunReport {
@@ -79,20 +95,74 @@ pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Re
     let world = World::new(&config.world)?;
     match config.task {
         Task::Gripper => {
-            let plant = GripperPlant {
+            let plant = |slide| GripperPlant {
                 arm: world.arm(),
                 rig: world.rig(),
                 cylinder_length: world.cylinder().length,
-                slide: config.learner.slide,
+                slide,
             };
-            run_with::<8, 5, _>(config, &world, &plant, observer)
+            let (slid, centre) = (plant(config.learner.slide), plant(0.0));
+            let (mut report, learner) = match config.learner.training {
+                Training::Reach => run_with::<8, 5, _>(config, &world, &slid, observer, &mut |l, c, rng| {
+                    l.train_step(&slid, c, rng)
+                })?,
+                Training::Approach { gain } => {
+                    run_with::<8, 5, _>(config, &world, &slid, observer, &mut |l, c, rng| {
+                        l.train_step_approach(&slid, &centre, gain, c, rng)
+                    })?
+                }
+            };
+            if let Some(grasp) = &config.grasp {
+                let tests = test_set(config, &world);
+                let result = |learner: &Learner<8, 5>, approach, network: Evaluation| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
+                    let (stats, outcomes) =
+                        grasp_stats(learner, &centre, &world, grasp, approach, &tests, &mut rng);
+                    let example = |want: bool| {
+                        tests.iter().zip(&outcomes).find_map(|(c, o)| {
+                            o.as_ref().filter(|o| o.success == want).map(|o| (*c, o.clone()))
+                        })
+                    };
+                    GraspResult {
+                        stats,
+                        success_example: example(true),
+                        failure_example: example(false),
+                        network,
+                    }
+                };
+                report.grasps.push(result(&learner, Approach::SlidOut, report.last().clone()));
+                if grasp.compare_direct {
+                    let mut direct = config.clone();
+                    direct.learner.slide = 0.0;
+                    direct.learner.training = Training::Reach;
+                    direct.grasp = None;
+                    direct.figures.snapshots.clear();
+                    let (direct_report, direct_learner) =
+                        run_with::<8, 5, _>(&direct, &world, &centre, &mut |_| {}, &mut |l, c, rng| {
+                            l.train_step(&centre, c, rng)
+                        })?;
+                    report.grasps.push(result(
+                        &direct_learner,
+                        Approach::Direct,
+                        direct_report.last().clone(),
+                    ));
+                }
+            }
+            Ok(report)
         }
         Task::Wrist => {
             let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
-            run_with::<4, 3, _>(config, &world, &plant, observer)
+            let (report, _) = run_with::<4, 3, _>(config, &world, &plant, observer, &mut |l, c, rng| {
+                l.train_step(&plant, c, rng)
+            })?;
+            Ok(report)
         }
     }
 }
+
+/// One training step of a learner on a cylinder.
+type StepFn<'a, const IN: usize, const OUT: usize> =
+    dyn FnMut(&mut Learner<IN, OUT>, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
 /// What a run reports as it goes.
 #[derive(Clone, Copy, Debug)]
@@ -108,11 +178,13 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
     world: &World,
     plant: &P,
     observer: &mut dyn FnMut(Event<'_>),
-) -> Result<RunReport, ConfigError> {
+    train: &mut StepFn<'_, IN, OUT>,
+) -> Result<(RunReport, Learner<IN, OUT>), ConfigError> {
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut learner = Learner::<IN, OUT>::new(config, world, plant, &mut rng)?;
     let tests = test_set(config, world);
-    let mut report = RunReport { evaluations: Vec::new(), snapshots: Vec::new(), skipped_steps: 0 };
+    let mut report =
+        RunReport { evaluations: Vec::new(), snapshots: Vec::new(), skipped_steps: 0, grasps: Vec::new() };
     let mut snapshot_steps: Vec<usize> = config.figures.snapshots.clone();
     snapshot_steps.push(config.steps);
     snapshot_steps.sort_unstable();
@@ -132,7 +204,7 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
     let mut unseen_in_a_row = 0;
     while learner.step() < config.steps {
         let cylinder = world.sample_cylinder(&mut rng);
-        match learner.train_step(plant, &cylinder, &mut rng) {
+        match train(&mut learner, &cylinder, &mut rng) {
             Ok(_) => unseen_in_a_row = 0,
             Err(e) => {
                 report.skipped_steps += 1;
@@ -153,7 +225,7 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
         }
         snap(&learner, &mut report);
     }
-    Ok(report)
+    Ok((report, learner))
 }
 
 /// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the gross
