@@ -31,6 +31,9 @@ pub struct Run {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
+    /// Threads for the tests (default: every core); results are the same for any number.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 /// Reads and checks an experiment file; errors name `path:line:col` (syntax, unknown fields,
@@ -72,7 +75,13 @@ impl Run {
         let progress = std::io::stderr().is_terminal();
         let start = Instant::now();
         let mut last_drawn = Instant::now();
-        let report = grasp::run(&config, &mut |event| {
+        let threads =
+            self.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+        if threads == 0 {
+            return Err(Failure::Input("--threads: must be at least 1".into()));
+        }
+        let options = grasp::RunOptions { threads };
+        let report = grasp::run_with_options(&config, &options, &mut |event| {
             if let Event::Step(step, steps) = event
                 && progress
                 && (last_drawn.elapsed().as_millis() > 100 || step == steps)

@@ -33,7 +33,11 @@ impl std::error::Error for TrialError {}
 
 /// The result of one trial (gross move and corrections) without learning.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrialOutcome<const OUT: usize> {
+pub struct TrialOutcome<const IN: usize, const OUT: usize> {
+    /// The target signal.
+    pub target: SVector<f64, IN>,
+    /// The winner of the map.
+    pub winner: nested_som::Winner,
     /// The winning leaf.
     pub leaf: usize,
     /// Joint angles after the gross move (12.8).
@@ -237,19 +241,47 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         cylinder: &Cylinder,
         corrections: usize,
         rng: &mut R,
-    ) -> Result<TrialOutcome<OUT>, TrialError> {
+    ) -> Result<TrialOutcome<IN, OUT>, TrialError> {
         let u = plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
-        let (leaf, gross, _) = self.gross_move(&u);
+        self.trial_from(plant, cylinder, &u, corrections, rng)
+    }
+
+    /// As [`Learner::trial`], with the cylinder's target signal `u` already observed (a test
+    /// set seen by ideal cameras gives the same signal every time).
+    ///
+    /// # Errors
+    /// If the cameras cannot see the arm.
+    pub fn trial_from<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        cylinder: &Cylinder,
+        u: &SVector<f64, IN>,
+        corrections: usize,
+        rng: &mut R,
+    ) -> Result<TrialOutcome<IN, OUT>, TrialError> {
+        let u = *u;
+        let (leaf, gross, winner) = self.gross_move(&u);
         let mut phi = gross;
+        let mut gross_error = None;
         for _ in 0..corrections {
-            let v = plant.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
+            let v = if gross_error.is_none() {
+                let (v, e) = plant
+                    .effector_signal_and_error(cylinder, &phi, rng)
+                    .map_err(TrialError::EffectorUnseen)?;
+                gross_error = Some(e);
+                v
+            } else {
+                plant.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?
+            };
             phi += self.maps.correction(leaf, &u, &v, 1.0);
         }
         Ok(TrialOutcome {
+            target: u,
+            winner,
             leaf,
             gross,
             last: phi,
-            gross_error: plant.posture_error(cylinder, &gross),
+            gross_error: gross_error.unwrap_or_else(|| plant.posture_error(cylinder, &gross)),
             error: plant.posture_error(cylinder, &phi),
         })
     }

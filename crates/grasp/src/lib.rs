@@ -14,6 +14,9 @@ pub use config::{
 };
 pub use learner::{Learner, TrialError, TrialOutcome};
 pub use plant::{GripperPlant, Plant, PostureError, WristPlant};
-pub use run::{Evaluation, Event, GraspResult, RunReport, Snapshot, evaluate, run, test_set};
+pub use run::{
+    Evaluation, Event, GraspResult, RunOptions, RunReport, Snapshot, evaluate, run, run_with_options,
+    test_set,
+};
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats};
 pub use world::{Cylinder, CylinderSpec, Workspace, World, WorldConfig, random_unit_vector, standard_normal};

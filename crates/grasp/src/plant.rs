@@ -42,6 +42,26 @@ pub trait Plant<const IN: usize, const OUT: usize> {
 
     /// The true errors of posture `joints` against `cylinder`, measured in the world.
     fn posture_error(&self, cylinder: &Cylinder, joints: &SVector<f64, OUT>) -> PostureError;
+
+    /// Whether observations are exact (no noise, no pixel grid): the same cylinder then always
+    /// gives the same signal.
+    fn observes_exactly(&self) -> bool {
+        false
+    }
+
+    /// [`Plant::effector_signal`] and [`Plant::posture_error`] of the same posture (a plant
+    /// may share the forward kinematics between them).
+    ///
+    /// # Errors
+    /// If the cameras cannot see the arm.
+    fn effector_signal_and_error<R: Rng + ?Sized>(
+        &self,
+        cylinder: &Cylinder,
+        joints: &SVector<f64, OUT>,
+        rng: &mut R,
+    ) -> Result<(SVector<f64, IN>, PostureError), ObservationError> {
+        Ok((self.effector_signal(joints, rng)?, self.posture_error(cylinder, joints)))
+    }
 }
 
 /// The arm with gripper seen through the rig (chapter 12): 8-D signals, 5 joints. The
@@ -57,6 +77,18 @@ pub struct GripperPlant<'a> {
     pub cylinder_length: f64,
     /// How far in front of the gripper centre the controlled point lies.
     pub slide: f64,
+}
+
+impl GripperPlant<'_> {
+    fn pose_error(&self, c: &Cylinder, pose: &kinematics::Pose) -> PostureError {
+        // The angle between the lines of n and the axis: atan2(|n x a|, |n . a|), accurate
+        // near 0 where acos is not.
+        let angle = pose.normal.cross(&c.axis).norm().atan2(pose.normal.dot(&c.axis).abs());
+        PostureError {
+            position: (pose.slid_out(self.slide) - c.centre).norm(),
+            orientation_deg: Some(angle.to_degrees()),
+        }
+    }
 }
 
 impl Plant<8, 5> for GripperPlant<'_> {
@@ -78,12 +110,22 @@ impl Plant<8, 5> for GripperPlant<'_> {
     }
 
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 5>) -> PostureError {
+        self.pose_error(c, &self.arm.forward(joints))
+    }
+
+    fn observes_exactly(&self) -> bool {
+        self.rig.is_ideal()
+    }
+
+    fn effector_signal_and_error<R: Rng + ?Sized>(
+        &self,
+        c: &Cylinder,
+        joints: &SVector<f64, 5>,
+        rng: &mut R,
+    ) -> Result<(SVector<f64, 8>, PostureError), ObservationError> {
         let pose = self.arm.forward(joints);
-        let cos = pose.normal.dot(&c.axis).abs().min(1.0);
-        PostureError {
-            position: (pose.slid_out(self.slide) - c.centre).norm(),
-            orientation_deg: Some(cos.acos().to_degrees()),
-        }
+        let signal = self.rig.observe_gripper(&pose.slid_out(self.slide), &pose.lights, rng)?.to_vector();
+        Ok((signal, self.pose_error(c, &pose)))
     }
 }
 
@@ -116,5 +158,9 @@ impl Plant<4, 3> for WristPlant<'_> {
 
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 3>) -> PostureError {
         PostureError { position: (self.arm.forward(joints).wrist - c.centre).norm(), orientation_deg: None }
+    }
+
+    fn observes_exactly(&self) -> bool {
+        self.rig.is_ideal()
     }
 }

@@ -91,7 +91,44 @@ pub fn test_set(config: &ExperimentConfig, world: &World) -> Vec<Cylinder> {
 /// # Errors
 /// If the config does not validate, or a thousand training cylinders in a row cannot be seen.
 pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Result<RunReport, ConfigError> {
+    run_with_options(config, &RunOptions::default(), observer)
+}
+
+/// How to run an experiment (nothing here changes its results).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Threads for the tests (1: all on the calling thread). Results are the same for any
+    /// number.
+    pub threads: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { threads: 1 }
+    }
+}
+
+/// As [`run`], with options.
+///
+/// # Errors
+/// As [`run`], and if the thread pool cannot be made.
+pub fn run_with_options(
+    config: &ExperimentConfig,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>),
+) -> Result<RunReport, ConfigError> {
     config.validate()?;
+    let pool = if options.threads > 1 {
+        Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(options.threads)
+                .build()
+                .map_err(|e| ConfigError::new("threads", e.to_string()))?,
+        )
+    } else {
+        None
+    };
+    let pool = pool.as_ref();
     let world = World::new(&config.world)?;
     match config.task {
         Task::Gripper => {
@@ -103,11 +140,13 @@ pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Re
             };
             let (slid, centre) = (plant(config.learner.slide), plant(0.0));
             let (mut report, learner) = match config.learner.training {
-                Training::Reach => run_with::<8, 5, _>(config, &world, &slid, observer, &mut |l, c, rng| {
-                    l.train_step(&slid, c, rng)
-                })?,
+                Training::Reach => {
+                    run_with::<8, 5, _>(config, &world, &slid, pool, observer, &mut |l, c, rng| {
+                        l.train_step(&slid, c, rng)
+                    })?
+                }
                 Training::Approach { gain } => {
-                    run_with::<8, 5, _>(config, &world, &slid, observer, &mut |l, c, rng| {
+                    run_with::<8, 5, _>(config, &world, &slid, pool, observer, &mut |l, c, rng| {
                         l.train_step_approach(&slid, &centre, gain, c, rng)
                     })?
                 }
@@ -137,10 +176,14 @@ pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Re
                     direct.learner.training = Training::Reach;
                     direct.grasp = None;
                     direct.figures.snapshots.clear();
-                    let (direct_report, direct_learner) =
-                        run_with::<8, 5, _>(&direct, &world, &centre, &mut |_| {}, &mut |l, c, rng| {
-                            l.train_step(&centre, c, rng)
-                        })?;
+                    let (direct_report, direct_learner) = run_with::<8, 5, _>(
+                        &direct,
+                        &world,
+                        &centre,
+                        pool,
+                        &mut |_| {},
+                        &mut |l, c, rng| l.train_step(&centre, c, rng),
+                    )?;
                     report.grasps.push(result(
                         &direct_learner,
                         Approach::Direct,
@@ -152,9 +195,10 @@ pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Re
         }
         Task::Wrist => {
             let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
-            let (report, _) = run_with::<4, 3, _>(config, &world, &plant, observer, &mut |l, c, rng| {
-                l.train_step(&plant, c, rng)
-            })?;
+            let (report, _) =
+                run_with::<4, 3, _>(config, &world, &plant, pool, observer, &mut |l, c, rng| {
+                    l.train_step(&plant, c, rng)
+                })?;
             Ok(report)
         }
     }
@@ -173,16 +217,22 @@ pub enum Event<'a> {
     Evaluated(&'a Evaluation),
 }
 
-fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
+fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
     config: &ExperimentConfig,
     world: &World,
     plant: &P,
+    pool: Option<&rayon::ThreadPool>,
     observer: &mut dyn FnMut(Event<'_>),
     train: &mut StepFn<'_, IN, OUT>,
 ) -> Result<(RunReport, Learner<IN, OUT>), ConfigError> {
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut learner = Learner::<IN, OUT>::new(config, world, plant, &mut rng)?;
     let tests = test_set(config, world);
+    // Ideal cameras see a test cylinder the same way at every test: observe each once.
+    let signals: Option<Vec<_>> = plant.observes_exactly().then(|| {
+        let mut unused = ChaCha8Rng::seed_from_u64(0);
+        tests.iter().map(|c| plant.target_signal(c, &mut unused).ok()).collect()
+    });
     let mut report =
         RunReport { evaluations: Vec::new(), snapshots: Vec::new(), skipped_steps: 0, grasps: Vec::new() };
     let mut snapshot_steps: Vec<usize> = config.figures.snapshots.clone();
@@ -190,7 +240,7 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
     snapshot_steps.sort_unstable();
     snapshot_steps.dedup();
     let test = |learner: &Learner<IN, OUT>, report: &mut RunReport, observer: &mut dyn FnMut(Event<'_>)| {
-        let e = evaluate(learner, plant, world, &tests, config);
+        let e = evaluate_with(learner, plant, world, &tests, signals.as_deref(), config, pool);
         observer(Event::Evaluated(&e));
         report.evaluations.push(e);
     };
@@ -228,35 +278,88 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
     Ok((report, learner))
 }
 
+/// One test trial's numbers, for summing in test-set order.
+#[derive(Clone, Copy)]
+struct TrialRecord {
+    position: f64,
+    gross_position: f64,
+    orientation: f64,
+    gross_orientation: f64,
+    quantisation: [f64; nested_som::MAX_DEPTH],
+}
+
 /// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the gross
 /// move and after `evaluation.corrections` corrective moves, and the per-level quantisation error.
-pub fn evaluate<const IN: usize, const OUT: usize, P: Plant<IN, OUT>>(
+/// Trials run on `pool` if given; each trial draws camera noise from its own stream (the test
+/// seed, the step and the trial's index), and the sums are taken in test-set order, so the result
+/// does not depend on the number of threads.
+pub fn evaluate<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
     learner: &Learner<IN, OUT>,
     plant: &P,
     world: &World,
     tests: &[Cylinder],
     config: &ExperimentConfig,
+    pool: Option<&rayon::ThreadPool>,
 ) -> Evaluation {
-    // Camera noise in tests comes from its own stream, so tests never disturb training.
-    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed ^ (learner.step() as u64).rotate_left(32));
+    evaluate_with(learner, plant, world, tests, None, config, pool)
+}
+
+/// As [`evaluate`], with the test cylinders' target signals observed beforehand (`None` for a
+/// cylinder the cameras cannot see), for exact cameras.
+fn evaluate_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    world: &World,
+    tests: &[Cylinder],
+    signals: Option<&[Option<nalgebra::SVector<f64, IN>>]>,
+    config: &ExperimentConfig,
+    pool: Option<&rayon::ThreadPool>,
+) -> Evaluation {
     let depth = learner.som().depth();
+    let seed = config.evaluation.seed ^ (learner.step() as u64).rotate_left(32);
+    let one = |(i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
+        // Camera noise in tests comes from streams of its own, so tests never disturb training.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(i as u64);
+        let corrections = config.evaluation.corrections;
+        let outcome = match signals {
+            Some(signals) => learner.trial_from(plant, cylinder, signals[i].as_ref()?, corrections, &mut rng),
+            None => learner.trial(plant, cylinder, corrections, &mut rng),
+        }
+        .ok()?;
+        let mut quantisation = [0.0; nested_som::MAX_DEPTH];
+        for (k, q) in quantisation.iter_mut().enumerate().take(depth) {
+            *q = learner.som().distance(k, outcome.winner.node(k), outcome.target.as_slice());
+        }
+        Some(TrialRecord {
+            position: outcome.error.position,
+            gross_position: outcome.gross_error.position,
+            orientation: outcome.error.orientation_deg.unwrap_or(0.0),
+            gross_orientation: outcome.gross_error.orientation_deg.unwrap_or(0.0),
+            quantisation,
+        })
+    };
+    let records: Vec<Option<TrialRecord>> = match pool {
+        Some(pool) => {
+            use rayon::prelude::*;
+            pool.install(|| tests.par_iter().enumerate().map(one).collect())
+        }
+        None => tests.iter().enumerate().map(one).collect(),
+    };
     let mut quantisation = vec![0.0; depth];
     let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
-    for cylinder in tests {
-        let Ok(outcome) = learner.trial(plant, cylinder, config.evaluation.corrections, &mut rng) else {
+    for r in &records {
+        let Some(r) = r else {
             failed += 1;
             continue;
         };
         n += 1;
-        pos += outcome.error.position;
-        gpos += outcome.gross_error.position;
-        ori += outcome.error.orientation_deg.unwrap_or(0.0);
-        gori += outcome.gross_error.orientation_deg.unwrap_or(0.0);
-        if let Ok(u) = plant.target_signal(cylinder, &mut rng) {
-            let w = learner.som().winner(u.as_slice());
-            for (k, q) in quantisation.iter_mut().enumerate() {
-                *q += learner.som().distance(k, w.node(k), u.as_slice());
-            }
+        pos += r.position;
+        gpos += r.gross_position;
+        ori += r.orientation;
+        gori += r.gross_orientation;
+        for (q, v) in quantisation.iter_mut().zip(&r.quantisation) {
+            *q += v;
         }
     }
     let n_f = n as f64;

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 use nalgebra::{SMatrix, SVector};
+use nested_som::NodeWeights;
 use serde::{Deserialize, Serialize};
 
 /// One output vector and one Jacobian-like matrix per leaf of a map.
@@ -179,19 +180,40 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     /// `phi_r += rate h_r (phi* - phi_r)`, `A_r += rate h_r (A* - A_r)`, `h_r` the leaf's
     /// output neighbourhood weight (from [`nested_som::Neighbourhood::outputs`]). Does not
     /// allocate. A non-finite estimate is ignored.
-    pub fn adapt(&mut self, estimate: &Estimate<IN, OUT>, outputs: &[(u32, f64)], rate: f64) {
+    ///
+    /// # Panics
+    /// If a leaf of `outputs` is out of range.
+    pub fn adapt(&mut self, estimate: &Estimate<IN, OUT>, outputs: &NodeWeights, rate: f64) {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
-        for &(leaf, h) in outputs {
-            let leaf = leaf as usize;
+        let phi_star = estimate.phi.as_slice();
+        let a_star = estimate.a.as_ref().map(|a| a.as_slice());
+        let leaves = self.phi.len();
+        let mut update = |leaf: usize, h: f64| {
             let c = rate * h;
-            let phi = &mut self.phi[leaf];
-            *phi += c * (estimate.phi - *phi);
-            if let Some(a_star) = &estimate.a {
-                let a = &mut self.a[leaf];
-                *a += c * (a_star - *a);
+            blend(self.phi[leaf].as_mut_slice(), phi_star, c);
+            if let Some(a_star) = a_star {
+                blend(self.a[leaf].as_mut_slice(), a_star, c);
+            }
+        };
+        if outputs.is_dense() {
+            assert!(outputs.len() <= leaves, "more output weights than leaves");
+            for (leaf, &h) in outputs.weights().iter().enumerate() {
+                update(leaf, h);
+            }
+        } else {
+            for (leaf, h) in outputs.iter() {
+                update(leaf, h);
             }
         }
+    }
+}
+
+/// `v += c (target - v)`, element by element.
+#[inline]
+fn blend(v: &mut [f64], target: &[f64], c: f64) {
+    for (vi, ti) in v.iter_mut().zip(target) {
+        *vi += c * (ti - *vi);
     }
 }

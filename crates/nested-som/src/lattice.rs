@@ -1,5 +1,12 @@
 //! A rectangular lattice of any dimension: unit coordinates and lattice distances.
 
+/// `v`, or 0 if `v` is subnormal: a neighbourhood weight below `f64::MIN_POSITIVE` changes no
+/// weight of normal size, and subnormal arithmetic is many times slower than normal.
+#[inline]
+pub(crate) fn flush(v: f64) -> f64 {
+    if v < f64::MIN_POSITIVE { 0.0 } else { v }
+}
+
 /// Unit coordinates of one lattice, row-major (the last axis varies fastest).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lattice {
@@ -7,6 +14,8 @@ pub struct Lattice {
     shape: Vec<usize>,
     /// `size * dim` coordinates, unit `i` at `coords[i*dim..(i+1)*dim]`.
     coords: Vec<f64>,
+    /// The same coordinates as integers, for table look-ups.
+    int_coords: Vec<u32>,
 }
 
 impl Lattice {
@@ -28,7 +37,14 @@ impl Lattice {
                 rest /= shape[axis];
             }
         }
-        Self { shape: shape.to_vec(), coords }
+        let int_coords = coords.iter().map(|&c| c as u32).collect();
+        Self { shape: shape.to_vec(), coords, int_coords }
+    }
+
+    /// Size of the scratch tables of [`Lattice::gaussian_into`]: the longest side (the
+    /// Gaussian of each lattice distance) plus the sum of the sides (one table per axis).
+    pub(crate) fn table_len(&self) -> usize {
+        self.shape.iter().copied().max().unwrap_or(0) + self.shape.iter().sum::<usize>()
     }
 
     /// Side lengths.
@@ -63,11 +79,123 @@ impl Lattice {
         (self.distance2(i, j) - 1.0).abs() < 1e-9
     }
 
-    /// Fills `out[j]` with the Gaussian `exp(-|c_j - c_winner|^2 / (2 width^2))` for every unit.
-    pub(crate) fn gaussian_into(&self, winner: usize, width: f64, out: &mut [f64]) {
-        let scale = -0.5 / (width * width);
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = (scale * self.distance2(j, winner)).exp();
+    /// Fills the scratch `tables` ([`Lattice::table_len`] long) for the Gaussian
+    /// `exp(-|c_j - c_winner|^2 / (2 width^2))`: first its value at each integer distance, then
+    /// one table per axis. The Gaussian of a squared Euclidean distance is the product of one
+    /// Gaussian per axis, and the distances along an axis are integers, so this takes one `exp`
+    /// for the whole lattice: `g[d] = q^(d^2)`, `q = exp(-1 / (2 width^2))`, by the recurrence
+    /// `g[d+1] = g[d] q^(2d+1)`.
+    pub(crate) fn axis_tables(&self, winner: usize, width: f64, tables: &mut [f64]) {
+        let q = (-0.5 / (width * width)).exp();
+        let dim = self.shape.len();
+        let (mut g, mut r) = (1.0, q);
+        let longest = self.shape.iter().copied().max().unwrap_or(1);
+        let (gauss, axis_tables) = tables.split_at_mut(longest);
+        for gd in gauss.iter_mut() {
+            *gd = flush(g);
+            g *= r;
+            r *= q * q;
+        }
+        let mut offset = 0;
+        for (axis, &side) in self.shape.iter().enumerate() {
+            let s = self.int_coords[winner * dim + axis] as usize;
+            for (c, t) in axis_tables[offset..offset + side].iter_mut().enumerate() {
+                *t = gauss[c.abs_diff(s)];
+            }
+            offset += side;
+        }
+    }
+
+    /// The per-axis part of `tables` (see [`Lattice::axis_tables`]), one slice per axis.
+    fn axis_table<'t>(&self, tables: &'t [f64], axis: usize) -> &'t [f64] {
+        let longest = self.shape.iter().copied().max().unwrap_or(1);
+        let start = longest + self.shape[..axis].iter().sum::<usize>();
+        &tables[start..start + self.shape[axis]]
+    }
+
+    /// Fills `out[j]` with the Gaussian of every unit from the tables of
+    /// [`Lattice::axis_tables`].
+    pub(crate) fn products_into(&self, tables: &[f64], out: &mut [f64]) {
+        let dim = self.shape.len();
+        match dim {
+            1 => out.copy_from_slice(self.axis_table(tables, 0)),
+            2 => {
+                let (t0, t1) = (self.axis_table(tables, 0), self.axis_table(tables, 1));
+                for (chunk, &a) in out.chunks_exact_mut(self.shape[1]).zip(t0) {
+                    for (o, t) in chunk.iter_mut().zip(t1) {
+                        *o = flush(a * t);
+                    }
+                }
+            }
+            3 => {
+                let (t0, t1, t2) =
+                    (self.axis_table(tables, 0), self.axis_table(tables, 1), self.axis_table(tables, 2));
+                let mut chunks = out.chunks_exact_mut(self.shape[2]);
+                for &a0 in t0 {
+                    for &a1 in t1 {
+                        let a = flush(a0 * a1);
+                        if let Some(chunk) = chunks.next() {
+                            for (o, t) in chunk.iter_mut().zip(t2) {
+                                *o = flush(a * t);
+                            }
+                        }
+                    }
+                }
+            }
+            _ => {
+                for (j, o) in out.iter_mut().enumerate() {
+                    let mut p = 1.0;
+                    for axis in 0..dim {
+                        p *= self.axis_table(tables, axis)[self.int_coords[j * dim + axis] as usize];
+                    }
+                    *o = flush(p);
+                }
+            }
+        }
+    }
+
+    /// Appends to `nodes`/`weights` the units (numbered `base + j`) whose Gaussian times `h` is
+    /// at least `cutoff`, from the tables of [`Lattice::axis_tables`], pruning along each axis:
+    /// the factors are at most 1, so once a partial product falls below the cut-off no unit
+    /// below it can reach it. In increasing unit order.
+    pub(crate) fn push_pruned(
+        &self,
+        tables: &[f64],
+        h: f64,
+        cutoff: f64,
+        base: usize,
+        nodes: &mut Vec<u32>,
+        weights: &mut Vec<f64>,
+    ) {
+        self.push_axis(tables, 0, h, 0, cutoff, base, nodes, weights);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push_axis(
+        &self,
+        tables: &[f64],
+        axis: usize,
+        p: f64,
+        index: usize,
+        cutoff: f64,
+        base: usize,
+        nodes: &mut Vec<u32>,
+        weights: &mut Vec<f64>,
+    ) {
+        let side = self.shape[axis];
+        let last = axis + 1 == self.shape.len();
+        for (c, &t) in self.axis_table(tables, axis).iter().enumerate() {
+            let q = p * t;
+            if q < cutoff {
+                continue;
+            }
+            let i = index * side + c;
+            if last {
+                nodes.push((base + i) as u32);
+                weights.push(q);
+            } else {
+                self.push_axis(tables, axis + 1, q, i, cutoff, base, nodes, weights);
+            }
         }
     }
 }

@@ -11,5 +11,5 @@ pub use lattice::Lattice;
 pub use measures::LevelQuality;
 pub use persist::{FORMAT_VERSION, SavedNestedSom};
 pub use schedule::Schedule;
-pub use som::{Neighbourhood, NestedSom, Winner};
+pub use som::{Neighbourhood, NestedSom, NodeWeights, Winner};
 pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SpecError};

@@ -1,5 +1,7 @@
 //! Integration tests of the grasp crate: reaching, collisions and the grasp strategy.
 
+#[allow(unsafe_code)] // the counting allocator of the no-allocation test
+mod allocation;
 mod collision;
 mod reaching;
 mod strategy;

@@ -93,8 +93,8 @@ proptest! {
         let w = som.winner(&x);
         som.prepare(&w, progress, &mut nb);
         prop_assert_eq!(nb.outputs().len(), som.leaf_count());
-        for (i, &(leaf, h)) in nb.outputs().iter().enumerate() {
-            prop_assert_eq!(leaf as usize, i);
+        for (i, (leaf, h)) in nb.outputs().iter().enumerate() {
+            prop_assert_eq!(leaf, i);
             prop_assert!(h > 0.0 && h <= 1.0);
             prop_assert!((h - som.output_weight(&w, i, progress)).abs() < 1e-15);
             if i == w.leaf() {
@@ -107,11 +107,41 @@ proptest! {
         let b = som.output_weight(&other, w.leaf(), progress);
         prop_assert!((a - b).abs() < 1e-15);
         for k in 0..2 {
-            for &(node, h) in nb.weights(k) {
+            for (node, h) in nb.weights(k).iter() {
                 prop_assert!(h > 0.0 && h <= 1.0);
-                if node as usize == w.node(k) { prop_assert_eq!(h, 1.0); }
+                if node == w.node(k) { prop_assert_eq!(h, 1.0); }
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// The cut-off keeps exactly the nodes whose exact product reaches it, with the same weights.
+    #[test]
+    fn cutoff_keeps_exactly_the_nodes_above_it(
+        seed in 0u64..1000, progress in 0.0..1.0f64, cutoff in 1e-6..0.5f64,
+        x in prop::collection::vec(-1.0..1.0f64, 6),
+    ) {
+        let exact = random_map(&three_levels(), seed);
+        let mut cut = exact.clone();
+        cut.set_cutoff(cutoff).unwrap();
+        let w = exact.winner(&x);
+        let (mut nb_e, mut nb_c) = (exact.neighbourhood(), cut.neighbourhood());
+        exact.prepare(&w, progress, &mut nb_e);
+        cut.prepare(&w, progress, &mut nb_c);
+        for k in 0..3 {
+            let kept: Vec<(usize, f64)> = nb_e.weights(k).iter().filter(|&(_, h)| h >= cutoff).collect();
+            let got: Vec<(usize, f64)> = nb_c.weights(k).iter().collect();
+            prop_assert_eq!(kept.len(), got.len(), "level {}", k);
+            for ((a, ha), (b, hb)) in kept.iter().zip(&got) {
+                prop_assert_eq!(a, b);
+                prop_assert!((ha - hb).abs() <= 1e-15 * ha.max(1e-300));
+            }
+        }
+        let kept: Vec<usize> = nb_e.outputs().iter().filter(|&(_, h)| h >= cutoff).map(|(l, _)| l).collect();
+        prop_assert_eq!(kept, nb_c.outputs().iter().map(|(l, _)| l).collect::<Vec<_>>());
     }
 }
 
@@ -222,7 +252,8 @@ fn cutoff_skips_small_weights_and_changes_little() {
         let progress = f64::from(t) / 2000.0;
         exact.train_step(&x, progress, &mut nb_e);
         cut.train_step(&x, progress, &mut nb_c);
-        assert!(nb_c.outputs().iter().all(|&(_, h)| h >= 1e-3));
+        assert!(nb_c.outputs().iter().all(|(_, h)| h >= 1e-3));
+        assert!(nb_e.outputs().is_dense() && !nb_c.outputs().is_dense());
     }
     assert!(nb_c.outputs().len() < nb_e.outputs().len() / 4, "late in training most leaves are skipped");
     let diff = exact

@@ -1,0 +1,30 @@
+//! The exact output update (12.11) of every leaf's 5x8 matrix and 5-vector, against the number
+//! of leaves: its throughput in bytes (each step reads and writes every value once) shows the
+//! cache level the arrays live in. 504 leaves is chapter 12's net; 11,200 the large net.
+//!
+//! Run with `cargo bench -p local-linear-map --bench adapt`.
+
+use divan::counter::BytesCount;
+use divan::{Bencher, black_box};
+use local_linear_map::{Estimate, LocalLinearMaps};
+use nalgebra::{SMatrix, SVector};
+use nested_som::NodeWeights;
+
+fn main() {
+    divan::main();
+}
+
+#[divan::bench(args = [56, 504, 2000, 11_200])]
+fn adapt_dense(bencher: Bencher, leaves: usize) {
+    let mut maps =
+        LocalLinearMaps::<8, 5>::new(leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
+    let estimate = Estimate { phi: SVector::repeat(0.5), a: Some(SMatrix::repeat(0.2)) };
+    // Dense weights, as in the exact update: every leaf takes part.
+    let weights: Vec<f64> = (0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect();
+    let outputs = NodeWeights::dense(weights);
+    let bytes = 2 * leaves * (5 + 40) * std::mem::size_of::<f64>();
+    bencher.counter(BytesCount::new(bytes)).bench_local(|| {
+        maps.adapt(black_box(&estimate), &outputs, 0.5);
+    });
+    black_box(maps.phi(0));
+}
