@@ -1,16 +1,22 @@
-//! `cargo xtask run CONFIG`: parse and check the experiment, run it, write its results.
+//! `cargo xtask run CONFIG` and `cargo xtask resume DIR`: parse and check the experiment, run
+//! it with checkpoints and Ctrl-C handling, write its results.
 
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use grasp::{Event, ExperimentConfig, RunReport};
+use grasp::{Checkpoint, Control, Event, ExperimentConfig, Outcome, RunOptions, RunReport};
 
 use crate::Failure;
 use crate::files::write_atomic;
 
-/// `cargo xtask run [CONFIG] [--out DIR] [--seed N] [--steps N]`.
+/// Name of the checkpoint file in a results folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+
+/// `cargo xtask run [CONFIG] [--out DIR] [--seed N] [--steps N] ...`.
 #[derive(Debug, clap::Args)]
 pub struct Run {
     /// The experiment file.
@@ -28,24 +34,40 @@ pub struct Run {
     /// Write into an existing results folder.
     #[arg(long)]
     force: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// `cargo xtask resume DIR`: continue a run from its checkpoint.
+#[derive(Debug, clap::Args)]
+pub struct Resume {
+    /// The results folder holding `checkpoint.json`.
+    dir: PathBuf,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// Options shared by `run` and `resume`.
+#[derive(Debug, clap::Args)]
+struct Common {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
     /// Threads for the tests (default: every core); results are the same for any number.
     #[arg(long)]
     threads: Option<usize>,
+    /// Save a checkpoint (checkpoint.json) after every this many training steps.
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<usize>,
+    /// Stop as Ctrl-C would after this training step (for tests of resuming).
+    #[arg(long, hide = true, value_name = "STEP")]
+    stop_at_step: Option<usize>,
 }
 
 /// Reads and checks an experiment file; errors name `path:line:col` (syntax, unknown fields,
 /// wrong types) or `path: field: message` (semantic checks).
 pub fn load_config(path: &Path) -> Result<ExperimentConfig, Failure> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-    let config: ExperimentConfig = ron::from_str(&text).map_err(|e| {
-        Failure::Input(format!("{}:{}:{}: {}", path.display(), e.span.start.line, e.span.start.col, e.code))
-    })?;
-    config.validate().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-    Ok(config)
+    ExperimentConfig::load(path).map_err(|e| Failure::Input(e.to_string()))
 }
 
 impl Run {
@@ -72,62 +94,161 @@ impl Run {
                 out.display()
             )));
         }
-        let progress = std::io::stderr().is_terminal();
-        let start = Instant::now();
-        let mut last_drawn = Instant::now();
+        self.common.execute(&out, &config, None)
+    }
+}
+
+impl Resume {
+    pub fn run(&self) -> Result<(), Failure> {
+        let path = self.dir.join(CHECKPOINT_FILE);
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let checkpoint: Checkpoint = serde_json::from_str(&text)
+            .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
+        checkpoint.validate().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let config = checkpoint.config.clone();
+        self.common.execute(&self.dir, &config, Some(checkpoint))
+    }
+}
+
+impl Common {
+    fn options(&self) -> Result<RunOptions, Failure> {
         let threads =
             self.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
         if threads == 0 {
             return Err(Failure::Input("--threads: must be at least 1".into()));
         }
-        let options = grasp::RunOptions { threads };
-        let report = grasp::run_with_options(&config, &options, &mut |event| {
-            if let Event::Step(step, steps) = event
-                && progress
-                && (last_drawn.elapsed().as_millis() > 100 || step == steps)
-            {
-                last_drawn = Instant::now();
-                let width = 40;
-                let filled = step * width / steps;
-                eprint!("\r[{}{}] {step}/{steps}", "#".repeat(filled), " ".repeat(width - filled));
-                if step == steps {
+        if self.checkpoint_every == Some(0) {
+            return Err(Failure::Input("--checkpoint-every: must be at least 1".into()));
+        }
+        Ok(RunOptions { threads, checkpoint_every: self.checkpoint_every })
+    }
+
+    /// Runs (or resumes) into `out`: checkpoints as asked, a checkpoint and exit code 130 on
+    /// Ctrl-C, the results at the end (and the checkpoint removed).
+    fn execute(
+        &self,
+        out: &Path,
+        config: &ExperimentConfig,
+        from: Option<Checkpoint>,
+    ) -> Result<(), Failure> {
+        let options = self.options()?;
+        std::fs::create_dir_all(out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
+        let interrupted = Arc::new(AtomicBool::new(false));
+        {
+            let flag = Arc::clone(&interrupted);
+            // A second handler cannot be installed in the same process; the first one serves.
+            let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+        }
+        let progress = std::io::stderr().is_terminal();
+        let start = Instant::now();
+        let mut last_drawn = Instant::now();
+        let mut write_error = None;
+        let mut observer = |event: Event<'_>| match event {
+            Event::Step(step, steps) => {
+                if progress && (last_drawn.elapsed().as_millis() > 100 || step == steps) {
+                    last_drawn = Instant::now();
+                    let width = 40;
+                    let filled = step * width / steps;
+                    eprint!("\r[{}{}] {step}/{steps}", "#".repeat(filled), " ".repeat(width - filled));
+                    if step == steps {
+                        eprintln!();
+                    }
+                    let _ = std::io::stderr().flush();
+                }
+                if interrupted.load(Ordering::SeqCst) || self.stop_at_step == Some(step) {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            }
+            Event::Checkpoint(cp) => {
+                if let Err(e) = save_checkpoint(out, cp) {
+                    write_error = Some(e);
+                    return Control::Stop;
+                }
+                Control::Continue
+            }
+            Event::Evaluated(_) => Control::Continue,
+        };
+        let outcome = match from {
+            None => grasp::run_with_options(config, &options, &mut observer),
+            Some(cp) => grasp::resume(cp, &options, &mut observer),
+        }
+        .map_err(|e| Failure::Input(format!("{}: {e}", config.name)))?;
+        if let Some(e) = write_error {
+            return Err(e);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        match outcome {
+            Outcome::Stopped(cp) => {
+                save_checkpoint(out, &cp)?;
+                if progress {
                     eprintln!();
                 }
-                let _ = std::io::stderr().flush();
+                eprintln!(
+                    "stopped after step {} of {}; checkpoint in {}; continue with: cargo xtask resume {}",
+                    cp.learner.step,
+                    cp.config.steps,
+                    out.join(CHECKPOINT_FILE).display(),
+                    out.display()
+                );
+                Err(Failure::Interrupted)
             }
-        })
-        .map_err(|e| Failure::Input(format!("{}: {e}", self.config.display())))?;
-        let wall = start.elapsed().as_secs_f64();
-        std::fs::create_dir_all(&out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
-        write_atomic(&out.join("metrics.csv"), metrics_csv(&report).as_bytes())?;
-        write_atomic(&out.join("summary.json"), summary_json(&config, &report, wall)?.as_bytes())?;
-        if !self.no_figures {
-            crate::figures::write_all(&out, &config, &report)?;
+            Outcome::Finished(report) => {
+                write_atomic(&out.join("metrics.csv"), metrics_csv(&report).as_bytes())?;
+                write_atomic(
+                    &out.join("summary.json"),
+                    summary_json(config, &report, wall, options.threads)?.as_bytes(),
+                )?;
+                if !self.no_figures {
+                    crate::figures::write_all(out, config, &report)?;
+                }
+                let cp = out.join(CHECKPOINT_FILE);
+                if cp.exists() {
+                    std::fs::remove_file(&cp)
+                        .map_err(|e| Failure::Other(format!("{}: {e}", cp.display())))?;
+                }
+                for g in &report.grasps {
+                    let st = &g.stats;
+                    eprintln!(
+                        "grasps ({:?}): success {:.1} %, collisions: transit {:.1} %, pre-grasp {:.1} %, approach {:.1} %; from below {:.1} %",
+                        st.approach,
+                        100.0 * st.success_rate,
+                        100.0 * st.transit_collision_rate,
+                        100.0 * st.pregrasp_collision_rate,
+                        100.0 * st.approach_collision_rate,
+                        100.0 * st.from_below_share
+                    );
+                }
+                let last = report.last();
+                eprintln!(
+                    "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {wall:.2} s; results in {}",
+                    config.name,
+                    last.step,
+                    last.position_m,
+                    last.position_pct,
+                    last.orientation_deg.map_or("n/a".to_owned(), |o| format!("{o:.3} deg")),
+                    out.display()
+                );
+                Ok(())
+            }
         }
-        for g in &report.grasps {
-            let st = &g.stats;
-            eprintln!(
-                "grasps ({:?}): success {:.1} %, collisions: transit {:.1} %, pre-grasp {:.1} %, approach {:.1} %; from below {:.1} %",
-                st.approach,
-                100.0 * st.success_rate,
-                100.0 * st.transit_collision_rate,
-                100.0 * st.pregrasp_collision_rate,
-                100.0 * st.approach_collision_rate,
-                100.0 * st.from_below_share
-            );
-        }
-        let last = report.last();
-        eprintln!(
-            "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {wall:.2} s; results in {}",
-            config.name,
-            last.step,
-            last.position_m,
-            last.position_pct,
-            last.orientation_deg.map_or("n/a".to_owned(), |o| format!("{o:.3} deg")),
-            out.display()
-        );
-        Ok(())
     }
+}
+
+/// Writes the checkpoint and the metrics so far, each atomically.
+fn save_checkpoint(out: &Path, cp: &Checkpoint) -> Result<(), Failure> {
+    let text = serde_json::to_string(cp).map_err(|e| Failure::Other(format!("checkpoint: {e}")))?;
+    write_atomic(&out.join(CHECKPOINT_FILE), text.as_bytes())?;
+    let partial = RunReport {
+        evaluations: cp.evaluations.clone(),
+        snapshots: Vec::new(),
+        skipped_steps: cp.skipped_steps,
+        grasps: Vec::new(),
+        learner: None,
+    };
+    write_atomic(&out.join("metrics.csv"), metrics_csv(&partial).as_bytes())
 }
 
 /// One row per test: step, errors, per-level quantisation errors.
@@ -159,7 +280,12 @@ fn metrics_csv(report: &RunReport) -> String {
     s
 }
 
-fn summary_json(config: &ExperimentConfig, report: &RunReport, wall: f64) -> Result<String, Failure> {
+fn summary_json(
+    config: &ExperimentConfig,
+    report: &RunReport,
+    wall: f64,
+    threads: usize,
+) -> Result<String, Failure> {
     let last = report.last();
     let value = serde_json::json!({
         "name": config.name,
@@ -185,6 +311,7 @@ fn summary_json(config: &ExperimentConfig, report: &RunReport, wall: f64) -> Res
             },
         })).collect::<Vec<_>>(),
         "wall_time_s": wall,
+        "threads": threads,
         "config": config,
     });
     serde_json::to_string_pretty(&value).map_err(|e| Failure::Other(format!("summary.json: {e}")))

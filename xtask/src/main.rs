@@ -23,6 +23,8 @@ struct Cli {
 enum Command {
     /// Run an experiment from a RON file: metrics.csv, summary.json and the figures.
     Run(experiment::Run),
+    /// Continue a stopped run from the checkpoint in its results folder.
+    Resume(experiment::Resume),
     /// Write the arm (with gripper, or without for chapter 11) as a URDF file.
     Urdf(Urdf),
 }
@@ -61,12 +63,15 @@ pub enum Failure {
     Input(String),
     /// Anything else (files, numerics): exit code 1.
     Other(String),
+    /// Stopped by Ctrl-C with a checkpoint saved (already reported): exit code 130.
+    Interrupted,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(cmd) => cmd.run(),
+        Command::Resume(cmd) => cmd.run(),
         Command::Urdf(cmd) => cmd.run(),
     };
     match result {
@@ -79,5 +84,6 @@ fn main() -> ExitCode {
             eprintln!("error: {message}");
             ExitCode::FAILURE
         }
+        Err(Failure::Interrupted) => ExitCode::from(130),
     }
 }

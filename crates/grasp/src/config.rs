@@ -249,6 +249,73 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+/// An experiment file that cannot be used: it cannot be read, does not parse, or does not
+/// validate. Displays as `path:line:col: message` (syntax, unknown fields, wrong types) or
+/// `path: field.path: message` (semantic checks).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// Line and column (1-based) of a parse error.
+    pub position: Option<(usize, usize)>,
+    /// The field of a semantic error.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, ": {field}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+impl ExperimentConfig {
+    /// Parses an experiment from RON text (`path` only names it in errors) and validates it.
+    ///
+    /// # Errors
+    /// A [`LoadError`] with the line and column of a parse error, or the field of a semantic
+    /// one.
+    pub fn from_ron(text: &str, path: &std::path::Path) -> Result<Self, LoadError> {
+        let config: Self = ron::from_str(text).map_err(|e| LoadError {
+            path: path.to_owned(),
+            position: Some((e.span.start.line, e.span.start.col)),
+            field: None,
+            message: e.code.to_string(),
+        })?;
+        config.validate().map_err(|e| LoadError {
+            path: path.to_owned(),
+            position: None,
+            field: Some(e.path),
+            message: e.message,
+        })?;
+        Ok(config)
+    }
+
+    /// Reads, parses and validates an experiment file.
+    ///
+    /// # Errors
+    /// As [`ExperimentConfig::from_ron`], and if the file cannot be read.
+    pub fn load(path: &std::path::Path) -> Result<Self, LoadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LoadError {
+            path: path.to_owned(),
+            position: None,
+            field: None,
+            message: e.to_string(),
+        })?;
+        Self::from_ron(&text, path)
+    }
+}
+
 fn finite_non_negative(path: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())

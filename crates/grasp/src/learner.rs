@@ -9,7 +9,7 @@ use stereo::ObservationError;
 
 use crate::config::{ExperimentConfig, LevelInit};
 use crate::world::standard_normal;
-use crate::{ConfigError, Cylinder, Plant, PostureError, World};
+use crate::{ConfigError, Cylinder, LearnerState, Plant, PostureError, World};
 
 /// Why a trial could not be carried out.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,6 +18,9 @@ pub enum TrialError {
     TargetUnseen(ObservationError),
     /// The cameras could not see the arm after a move.
     EffectorUnseen(ObservationError),
+    /// A signal (or the winning leaf's output) held a NaN or an infinity; nothing is learned
+    /// from it.
+    NotFinite,
 }
 
 impl std::fmt::Display for TrialError {
@@ -25,11 +28,17 @@ impl std::fmt::Display for TrialError {
         match self {
             Self::TargetUnseen(e) => write!(f, "cylinder not seen: {e}"),
             Self::EffectorUnseen(e) => write!(f, "arm not seen: {e}"),
+            Self::NotFinite => write!(f, "a signal or output is not finite"),
         }
     }
 }
 
 impl std::error::Error for TrialError {}
+
+/// `v` if every component is finite.
+fn finite<const N: usize>(v: SVector<f64, N>) -> Result<SVector<f64, N>, TrialError> {
+    if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(TrialError::NotFinite) }
+}
 
 /// The result of one trial (gross move and corrections) without learning.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,6 +133,62 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         })
     }
 
+    /// The learned state, for a checkpoint.
+    #[must_use]
+    pub fn state(&self) -> LearnerState {
+        LearnerState {
+            som: self.som.clone(),
+            phi: self.maps.outputs().iter().flat_map(|p| p.iter().copied()).collect(),
+            matrices: self.maps.matrices().iter().flat_map(|m| m.iter().copied()).collect(),
+            step: self.step,
+        }
+    }
+
+    /// A learner of `config` in the learned state `state` (see [`Learner::state`]).
+    ///
+    /// # Errors
+    /// If the config does not validate, or the state does not fit it (another network, wrong
+    /// array lengths, values that are not finite).
+    pub fn from_state(config: &ExperimentConfig, state: LearnerState) -> Result<Self, ConfigError> {
+        config.validate()?;
+        if config.task.input_dim() != IN || config.task.joints() != OUT {
+            return Err(ConfigError::new(
+                "task",
+                format!("does not match a learner of {IN} inputs and {OUT} joints"),
+            ));
+        }
+        let som = state.som;
+        if som.spec() != config.network.hierarchy(IN) {
+            return Err(ConfigError::new("learner.som", "the saved network is not the config's network"));
+        }
+        let leaves = som.leaf_count();
+        if state.phi.len() != leaves * OUT || state.matrices.len() != leaves * OUT * IN {
+            return Err(ConfigError::new(
+                "learner",
+                format!(
+                    "{} outputs and {} matrix entries for {leaves} leaves of {OUT} joints and {IN} inputs",
+                    state.phi.len(),
+                    state.matrices.len()
+                ),
+            ));
+        }
+        let phi = state.phi.chunks_exact(OUT).map(SVector::<f64, OUT>::from_column_slice).collect();
+        let a =
+            state.matrices.chunks_exact(OUT * IN).map(SMatrix::<f64, OUT, IN>::from_column_slice).collect();
+        let maps = LocalLinearMaps::from_parts(phi, a).map_err(|e| ConfigError::new("learner", e.message))?;
+        let nb = som.neighbourhood();
+        let l = &config.learner;
+        Ok(Self {
+            som,
+            maps,
+            nb,
+            rule: LearningRule { delta1: l.delta1, min_dv_norm2: l.min_dv_norm2 },
+            output_rate: l.output_rate,
+            step: state.step,
+            steps_total: config.steps,
+        })
+    }
+
     /// The nested map.
     #[must_use]
     pub fn som(&self) -> &NestedSom {
@@ -169,11 +234,12 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         cylinder: &Cylinder,
         rng: &mut R,
     ) -> Result<usize, TrialError> {
-        let u = plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
+        let u = finite(plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?)?;
         let (leaf, phi_i, winner) = self.gross_move(&u);
-        let v_i = plant.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
+        let phi_i = finite(phi_i)?;
+        let v_i = finite(plant.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
         let dphi = self.maps.correction(leaf, &u, &v_i, 1.0);
-        let v_f = plant.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?;
+        let v_f = finite(plant.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?)?;
         self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
         Ok(leaf)
     }
@@ -196,12 +262,13 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         cylinder: &Cylinder,
         rng: &mut R,
     ) -> Result<usize, TrialError> {
-        let u = slid.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
+        let u = finite(slid.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?)?;
         let (leaf, phi_i, winner) = self.gross_move(&u);
-        let v_i = slid.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
-        let v_centre = centre.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?;
+        let phi_i = finite(phi_i)?;
+        let v_i = finite(slid.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
+        let v_centre = finite(centre.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
         let dphi = self.maps.correction(leaf, &u, &v_centre, gain);
-        let v_f = slid.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?;
+        let v_f = finite(slid.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?)?;
         self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
         Ok(leaf)
     }
@@ -259,7 +326,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         corrections: usize,
         rng: &mut R,
     ) -> Result<TrialOutcome<IN, OUT>, TrialError> {
-        let u = *u;
+        let u = finite(*u)?;
         let (leaf, gross, winner) = self.gross_move(&u);
         let mut phi = gross;
         let mut gross_error = None;
@@ -273,6 +340,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             } else {
                 plant.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?
             };
+            let v = finite(v)?;
             phi += self.maps.correction(leaf, &u, &v, 1.0);
         }
         Ok(TrialOutcome {

@@ -5,12 +5,14 @@ use nested_som::NestedSom;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
+use crate::checkpoint::{CHECKPOINT_VERSION, Checkpoint, LearnerState, RngState};
 use crate::config::{ExperimentConfig, Task, Training};
 use crate::strategy::{Approach, GraspOutcome, GraspStats, grasp_stats};
 use crate::{ConfigError, Cylinder, GripperPlant, Learner, Plant, TrialError, World, WristPlant};
 
 /// The mean errors of one test over the fixed test set.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Evaluation {
     /// Training steps taken before the test.
     pub step: usize,
@@ -31,7 +33,8 @@ pub struct Evaluation {
 }
 
 /// The network at one step, for the figures.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Snapshot {
     /// Training steps taken.
     pub step: usize,
@@ -50,6 +53,9 @@ pub struct RunReport {
     pub skipped_steps: usize,
     /// Grasp tests after training: the configured strategy, then the direct approach if asked.
     pub grasps: Vec<GraspResult>,
+    /// The trained learner's state (network and outputs) at the end; `None` in the partial
+    /// reports of a stopped run.
+    pub learner: Option<LearnerState>,
 }
 
 /// The grasp tests of one strategy.
@@ -84,14 +90,21 @@ pub fn test_set(config: &ExperimentConfig, world: &World) -> Vec<Cylinder> {
 }
 
 /// Runs an experiment: initial state from `config.seed`, `config.steps` training steps, a test
-/// before the first step, after every `evaluation.every` steps and after the last. `observer`
-/// is told of every finished step (`(step, steps)`) and every test. Deterministic for a given
-/// config.
+/// before the first step, after every `evaluation.every` steps and after the last; then, if
+/// configured, the grasp tests. `observer` is told of every finished step and every test.
+/// Deterministic for a given config.
 ///
 /// # Errors
 /// If the config does not validate, or a thousand training cylinders in a row cannot be seen.
 pub fn run(config: &ExperimentConfig, observer: &mut dyn FnMut(Event<'_>)) -> Result<RunReport, ConfigError> {
-    run_with_options(config, &RunOptions::default(), observer)
+    let mut go_on = |e: Event<'_>| {
+        observer(e);
+        Control::Continue
+    };
+    match run_with_options(config, &RunOptions::default(), &mut go_on)? {
+        Outcome::Finished(report) => Ok(report),
+        Outcome::Stopped(_) => unreachable!("the observer never stops the run"),
+    }
 }
 
 /// How to run an experiment (nothing here changes its results).
@@ -100,24 +113,85 @@ pub struct RunOptions {
     /// Threads for the tests (1: all on the calling thread). Results are the same for any
     /// number.
     pub threads: usize,
+    /// Offer a checkpoint ([`Event::Checkpoint`]) after every this many training steps.
+    pub checkpoint_every: Option<usize>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self { threads: 1 }
+        Self { threads: 1, checkpoint_every: None }
     }
 }
 
-/// As [`run`], with options.
+/// What a run reports as it goes.
+#[derive(Clone, Copy, Debug)]
+pub enum Event<'a> {
+    /// A training step finished: steps taken, steps in all. Answering [`Control::Stop`] stops
+    /// the run with a checkpoint.
+    Step(usize, usize),
+    /// A test finished.
+    Evaluated(&'a Evaluation),
+    /// A checkpoint, offered every [`RunOptions::checkpoint_every`] steps.
+    Checkpoint(&'a Checkpoint),
+}
+
+/// The observer's answer: go on, or stop at a checkpoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// Go on.
+    Continue,
+    /// Stop after this step; the run returns [`Outcome::Stopped`].
+    Stop,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    /// All steps and tests done.
+    Finished(RunReport),
+    /// Stopped by the observer: everything needed to go on.
+    Stopped(Box<Checkpoint>),
+}
+
+/// As [`run`], with options and an observer that may stop the run.
 ///
 /// # Errors
 /// As [`run`], and if the thread pool cannot be made.
 pub fn run_with_options(
     config: &ExperimentConfig,
     options: &RunOptions,
-    observer: &mut dyn FnMut(Event<'_>),
-) -> Result<RunReport, ConfigError> {
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, ConfigError> {
     config.validate()?;
+    drive(config, None, options, observer)
+}
+
+/// Continues a run from a checkpoint; the result is the same as if it had never stopped.
+///
+/// # Errors
+/// If the checkpoint does not validate or does not fit its config, and as [`run`].
+pub fn resume(
+    checkpoint: Checkpoint,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, ConfigError> {
+    checkpoint.validate()?;
+    let config = checkpoint.config.clone();
+    drive(&config, Some(checkpoint), options, observer)
+}
+
+fn drive(
+    config: &ExperimentConfig,
+    from: Option<Checkpoint>,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, ConfigError> {
+    if options.threads == 0 {
+        return Err(ConfigError::new("threads", "must be at least 1"));
+    }
+    if options.checkpoint_every == Some(0) {
+        return Err(ConfigError::new("checkpoint_every", "must be at least 1"));
+    }
     let pool = if options.threads > 1 {
         Some(
             rayon::ThreadPoolBuilder::new()
@@ -129,6 +203,7 @@ pub fn run_with_options(
         None
     };
     let pool = pool.as_ref();
+    let every = options.checkpoint_every;
     let world = World::new(&config.world)?;
     match config.task {
         Task::Gripper => {
@@ -139,17 +214,21 @@ pub fn run_with_options(
                 slide,
             };
             let (slid, centre) = (plant(config.learner.slide), plant(0.0));
-            let (mut report, learner) = match config.learner.training {
+            let trained = match config.learner.training {
                 Training::Reach => {
-                    run_with::<8, 5, _>(config, &world, &slid, pool, observer, &mut |l, c, rng| {
+                    train::<8, 5, _>(config, &world, &slid, pool, from, every, observer, &mut |l, c, rng| {
                         l.train_step(&slid, c, rng)
                     })?
                 }
                 Training::Approach { gain } => {
-                    run_with::<8, 5, _>(config, &world, &slid, pool, observer, &mut |l, c, rng| {
+                    train::<8, 5, _>(config, &world, &slid, pool, from, every, observer, &mut |l, c, rng| {
                         l.train_step_approach(&slid, &centre, gain, c, rng)
                     })?
                 }
+            };
+            let (mut report, learner) = match trained {
+                Trained::Finished(report, learner) => (report, learner),
+                Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
             if let Some(grasp) = &config.grasp {
                 let tests = test_set(config, &world);
@@ -171,19 +250,26 @@ pub fn run_with_options(
                 };
                 report.grasps.push(result(&learner, Approach::SlidOut, report.last().clone()));
                 if grasp.compare_direct {
+                    // The comparison network trains to the end: it is not checkpointed (it
+                    // takes as long as the main run and is deterministic).
                     let mut direct = config.clone();
                     direct.learner.slide = 0.0;
                     direct.learner.training = Training::Reach;
                     direct.grasp = None;
                     direct.figures.snapshots.clear();
-                    let (direct_report, direct_learner) = run_with::<8, 5, _>(
+                    let done = train::<8, 5, _>(
                         &direct,
                         &world,
                         &centre,
                         pool,
-                        &mut |_| {},
+                        None,
+                        None,
+                        &mut |_| Control::Continue,
                         &mut |l, c, rng| l.train_step(&centre, c, rng),
                     )?;
+                    let Trained::Finished(direct_report, direct_learner) = done else {
+                        unreachable!("the comparison run is never stopped")
+                    };
                     report.grasps.push(result(
                         &direct_learner,
                         Approach::Direct,
@@ -191,15 +277,16 @@ pub fn run_with_options(
                     ));
                 }
             }
-            Ok(report)
+            Ok(Outcome::Finished(report))
         }
         Task::Wrist => {
             let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
-            let (report, _) =
-                run_with::<4, 3, _>(config, &world, &plant, pool, observer, &mut |l, c, rng| {
-                    l.train_step(&plant, c, rng)
-                })?;
-            Ok(report)
+            match train::<4, 3, _>(config, &world, &plant, pool, from, every, observer, &mut |l, c, rng| {
+                l.train_step(&plant, c, rng)
+            })? {
+                Trained::Finished(report, _) => Ok(Outcome::Finished(report)),
+                Trained::Stopped(cp) => Ok(Outcome::Stopped(cp)),
+            }
         }
     }
 }
@@ -208,38 +295,36 @@ pub fn run_with_options(
 type StepFn<'a, const IN: usize, const OUT: usize> =
     dyn FnMut(&mut Learner<IN, OUT>, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
-/// What a run reports as it goes.
-#[derive(Clone, Copy, Debug)]
-pub enum Event<'a> {
-    /// A training step finished: steps taken, steps in all.
-    Step(usize, usize),
-    /// A test finished.
-    Evaluated(&'a Evaluation),
+enum Trained<const IN: usize, const OUT: usize> {
+    Finished(RunReport, Learner<IN, OUT>),
+    Stopped(Box<Checkpoint>),
 }
 
-fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
+/// The training loop with its tests and snapshots, from the start or from a checkpoint.
+#[allow(clippy::too_many_arguments)]
+fn train<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
     config: &ExperimentConfig,
     world: &World,
     plant: &P,
     pool: Option<&rayon::ThreadPool>,
-    observer: &mut dyn FnMut(Event<'_>),
-    train: &mut StepFn<'_, IN, OUT>,
-) -> Result<(RunReport, Learner<IN, OUT>), ConfigError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let mut learner = Learner::<IN, OUT>::new(config, world, plant, &mut rng)?;
+    from: Option<Checkpoint>,
+    checkpoint_every: Option<usize>,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+    step_fn: &mut StepFn<'_, IN, OUT>,
+) -> Result<Trained<IN, OUT>, ConfigError> {
     let tests = test_set(config, world);
     // Ideal cameras see a test cylinder the same way at every test: observe each once.
     let signals: Option<Vec<_>> = plant.observes_exactly().then(|| {
         let mut unused = ChaCha8Rng::seed_from_u64(0);
         tests.iter().map(|c| plant.target_signal(c, &mut unused).ok()).collect()
     });
-    let mut report =
-        RunReport { evaluations: Vec::new(), snapshots: Vec::new(), skipped_steps: 0, grasps: Vec::new() };
     let mut snapshot_steps: Vec<usize> = config.figures.snapshots.clone();
     snapshot_steps.push(config.steps);
     snapshot_steps.sort_unstable();
     snapshot_steps.dedup();
-    let test = |learner: &Learner<IN, OUT>, report: &mut RunReport, observer: &mut dyn FnMut(Event<'_>)| {
+    let test = |learner: &Learner<IN, OUT>,
+                report: &mut RunReport,
+                observer: &mut dyn FnMut(Event<'_>) -> Control| {
         let e = evaluate_with(learner, plant, world, &tests, signals.as_deref(), config, pool);
         observer(Event::Evaluated(&e));
         report.evaluations.push(e);
@@ -249,12 +334,47 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
         }
     };
-    test(&learner, &mut report, observer);
-    snap(&learner, &mut report);
-    let mut unseen_in_a_row = 0;
+    let (mut learner, mut rng, mut report, mut unseen_in_a_row) = match from {
+        None => {
+            let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+            let learner = Learner::<IN, OUT>::new(config, world, plant, &mut rng)?;
+            let mut report = RunReport {
+                evaluations: Vec::new(),
+                snapshots: Vec::new(),
+                skipped_steps: 0,
+                grasps: Vec::new(),
+                learner: None,
+            };
+            test(&learner, &mut report, observer);
+            snap(&learner, &mut report);
+            (learner, rng, report, 0)
+        }
+        Some(cp) => {
+            let learner = Learner::<IN, OUT>::from_state(config, cp.learner)?;
+            let report = RunReport {
+                evaluations: cp.evaluations,
+                snapshots: cp.snapshots,
+                skipped_steps: cp.skipped_steps,
+                grasps: Vec::new(),
+                learner: None,
+            };
+            (learner, cp.rng.restore(), report, cp.unseen_in_a_row)
+        }
+    };
+    let checkpoint =
+        |learner: &Learner<IN, OUT>, rng: &ChaCha8Rng, report: &RunReport, unseen: usize| Checkpoint {
+            format_version: CHECKPOINT_VERSION,
+            config: config.clone(),
+            learner: learner.state(),
+            rng: RngState::capture(rng),
+            evaluations: report.evaluations.clone(),
+            snapshots: report.snapshots.clone(),
+            skipped_steps: report.skipped_steps,
+            unseen_in_a_row: unseen,
+        };
     while learner.step() < config.steps {
         let cylinder = world.sample_cylinder(&mut rng);
-        match train(&mut learner, &cylinder, &mut rng) {
+        match step_fn(&mut learner, &cylinder, &mut rng) {
             Ok(_) => unseen_in_a_row = 0,
             Err(e) => {
                 report.skipped_steps += 1;
@@ -269,13 +389,22 @@ fn run_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
             }
         }
         let step = learner.step();
-        observer(Event::Step(step, config.steps));
+        let control = observer(Event::Step(step, config.steps));
         if step % config.evaluation.every == 0 || step == config.steps {
             test(&learner, &mut report, observer);
         }
         snap(&learner, &mut report);
+        if step < config.steps {
+            if control == Control::Stop {
+                return Ok(Trained::Stopped(Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row))));
+            }
+            if checkpoint_every.is_some_and(|n| step % n == 0) {
+                observer(Event::Checkpoint(&checkpoint(&learner, &rng, &report, unseen_in_a_row)));
+            }
+        }
     }
-    Ok((report, learner))
+    report.learner = Some(learner.state());
+    Ok(Trained::Finished(report, learner))
 }
 
 /// One test trial's numbers, for summing in test-set order.

@@ -4,6 +4,7 @@
 mod allocation;
 mod collision;
 mod reaching;
+mod reliability;
 mod strategy;
 
 use grasp::ExperimentConfig;

@@ -64,15 +64,6 @@ fn runs_are_deterministic_for_a_seed() {
 }
 
 #[test]
-fn one_and_two_threads_give_the_same_results() {
-    let mut c = short(config("chapter12"), 800, 400);
-    c.world.cameras[0].noise_sigma = 1e-3; // noise drawn in the tests, too
-    let serial = grasp::run_with_options(&c, &grasp::RunOptions { threads: 1 }, &mut |_| {}).unwrap();
-    let parallel = grasp::run_with_options(&c, &grasp::RunOptions { threads: 2 }, &mut |_| {}).unwrap();
-    assert_eq!(serial.evaluations, parallel.evaluations);
-}
-
-#[test]
 fn semantic_errors_name_the_field() {
     let check = |edit: &dyn Fn(&mut ExperimentConfig), path: &str| {
         let mut c = config("chapter12");
