@@ -296,7 +296,7 @@ type StepFn<'a, const IN: usize, const OUT: usize> =
     dyn FnMut(&mut Learner<IN, OUT>, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
 enum Trained<const IN: usize, const OUT: usize> {
-    Finished(RunReport, Learner<IN, OUT>),
+    Finished(RunReport, Box<Learner<IN, OUT>>),
     Stopped(Box<Checkpoint>),
 }
 
@@ -404,7 +404,7 @@ fn train<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
         }
     }
     report.learner = Some(learner.state());
-    Ok(Trained::Finished(report, learner))
+    Ok(Trained::Finished(report, Box::new(learner)))
 }
 
 /// One test trial's numbers, for summing in test-set order.

@@ -162,8 +162,9 @@ impl World {
     /// workspace, a workspace corner behind a camera or out of the arm's reach, a cylinder
     /// size that is not positive.
     pub fn new(config: &WorldConfig) -> Result<Self, ConfigError> {
-        let geometry =
-            |e: kinematics::GeometryError| ConfigError::new(format!("world.{}", e.field), e.to_string());
+        let geometry = |e: kinematics::GeometryError| {
+            ConfigError::new(format!("world.{}", e.field), format!("{} must be {}", e.value, e.requirement))
+        };
         let arm = Arm::new(config.links, config.gripper).map_err(geometry)?;
         let wrist_arm = WristArm::new(config.links).map_err(geometry)?;
         let rig = StereoRig::from_specs(&config.cameras)

@@ -75,35 +75,122 @@ fn an_existing_results_folder_is_not_overwritten() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// The corpus of malformed experiment files in `tests/data/invalid-configs/`: each file's first
+/// line says what the error must read after the file's path. Every one exits with code 2 and
+/// writes nothing.
 #[test]
-fn config_errors_name_file_line_and_column() {
-    let tmp = TempDir::new("bad");
-    let good =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/chapter12.ron")).unwrap();
-    let cases = [
-        (
-            "typo.ron",
-            good.replace("    steps: 10000,", "    stpes: 10000,"),
-            ":8:5: Unexpected field named `stpes`",
-        ),
-        ("type.ron", good.replace("    steps: 10000,", "    steps: \"many\","), ":8:11: Expected integer"),
-        ("zero.ron", good.replace("    steps: 10000,", "    steps: 0,"), ": steps: must be at least 1"),
-        (
-            "side.ron",
-            good.replace("shape: [3, 3]", "shape: [3, 0]"),
-            ": network.levels[1].shape[1]: lattice side of 0",
-        ),
-    ];
-    for (name, text, expected) in cases {
-        let path = tmp.path(name);
-        std::fs::write(&path, text).unwrap();
-        let out = tmp.path(&format!("{name}.out"));
+fn every_malformed_config_names_its_place() {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/invalid-configs"));
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    assert!(files.len() >= 20, "{} files", files.len());
+    let tmp = TempDir::new("invalid");
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let expected =
+            text.lines().next().and_then(|l| l.strip_prefix("// expect: ")).expect("an expect line");
+        let out = tmp.path(file.file_name().unwrap().to_str().unwrap());
+        let path = file.to_string_lossy().into_owned();
         let o = xtask(&["run", &path, "--out", &out]);
-        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
-        let err = stderr(&o);
-        assert!(err.contains(&format!("{path}{expected}")), "{name}: {err}");
-        assert!(!Path::new(&out).exists(), "{name}: nothing written");
+        assert_eq!(o.status.code(), Some(2), "{path}: {}", stderr(&o));
+        let first = stderr(&o).lines().next().unwrap_or_default().to_owned();
+        assert_eq!(first, format!("error: {path}{expected}"), "{path}");
+        assert!(!Path::new(&out).exists(), "{path}: nothing written");
     }
+}
+
+#[test]
+fn a_run_stopped_and_resumed_writes_the_same_metrics() {
+    let tmp = TempDir::new("resume");
+    let (whole, parts) = (tmp.path("whole"), tmp.path("parts"));
+    let args = ["run", "configs/chapter12.ron", "--steps", "700", "--no-figures", "--threads", "1"];
+    let o = xtask(&[&args[..], &["--out", &whole]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = xtask(
+        &[&args[..], &["--out", &parts, "--stop-at-step", "333", "--checkpoint-every", "100"]].concat(),
+    );
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cargo xtask resume"), "{}", stderr(&o));
+    let checkpoint = Path::new(&parts).join("checkpoint.json");
+    assert!(checkpoint.is_file());
+    assert!(!Path::new(&parts).join("summary.json").exists());
+    // The partial metrics hold the tests so far, complete lines only.
+    let partial = std::fs::read_to_string(Path::new(&parts).join("metrics.csv")).unwrap();
+    assert_eq!(partial.lines().count(), 1 + 4, "header and tests at 0, 100, 200, 300");
+    let o = xtask(&["resume", &parts, "--no-figures", "--threads", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |dir: &str| std::fs::read(Path::new(dir).join("metrics.csv")).unwrap();
+    assert_eq!(read(&whole), read(&parts), "byte-identical metrics");
+    assert!(!checkpoint.exists(), "the checkpoint is removed once the run is complete");
+    let summary = |dir: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(Path::new(dir).join("summary.json")).unwrap()).unwrap()
+    };
+    assert_eq!(summary(&whole)["final"], summary(&parts)["final"]);
+}
+
+#[test]
+fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
+    let tmp = TempDir::new("ctrlc");
+    let out = tmp.path("long");
+    // Long enough (a few seconds) to be interrupted in the middle.
+    let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args([
+            "run",
+            "configs/chapter12.ron",
+            "--steps",
+            "400000",
+            "--no-figures",
+            "--threads",
+            "1",
+            "--out",
+            &out,
+        ])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let text = std::fs::read_to_string(Path::new(&out).join("checkpoint.json")).unwrap();
+    let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let step = cp["learner"]["step"].as_u64().unwrap();
+    assert!(step > 0 && step < 400_000, "stopped at step {step}");
+    assert_eq!(cp["format_version"], 1);
+}
+
+#[test]
+fn a_damaged_checkpoint_is_refused() {
+    let tmp = TempDir::new("damaged");
+    let dir = tmp.path("r");
+    let o = xtask(&[
+        "run",
+        "configs/chapter12.ron",
+        "--steps",
+        "50",
+        "--no-figures",
+        "--out",
+        &dir,
+        "--stop-at-step",
+        "20",
+    ]);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let path = Path::new(&dir).join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+    let o = xtask(&["resume", &dir]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("checkpoint.json:1:"), "{}", stderr(&o));
+    std::fs::write(&path, text.replacen("\"format_version\":1", "\"format_version\":7", 1)).unwrap();
+    let o = xtask(&["resume", &dir]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("format_version: 7 is not the supported checkpoint version 1"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
