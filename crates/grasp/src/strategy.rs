@@ -189,6 +189,9 @@ pub struct GraspStats {
     pub exact_posture_collision_rate: f64,
     /// See `exact_posture_collision_rate`.
     pub exact_posture_hits_by_part: BTreeMap<&'static str, usize>,
+    /// Test cylinders for which that exact grasp does not exist, by reason ("unreachable",
+    /// "singular": axis horizontal and across the arm's plane, "on_axis", "other").
+    pub exact_grasp_failures: BTreeMap<&'static str, usize>,
 }
 
 /// Grasps every cylinder of `tests` and gathers the statistics; also returns the outcomes.
@@ -249,13 +252,25 @@ pub fn grasp_stats<R: Rng + ?Sized>(
     };
     let rate_among = |below: bool| rate_where(&|o| o.from_below == below);
     let mut exact_hits = BTreeMap::new();
+    let mut exact_failures = BTreeMap::new();
     let mut exact_total = 0usize;
     for c in tests {
-        if let Ok(phi) = world.arm().inverse(&c.centre, &c.axis) {
-            exact_total += 1;
-            let obstacle = cylinder_capsule(c, world.cylinder().length, world.cylinder().radius);
-            if let Some(part) = posture_collision(world.arm(), &phi, &obstacle) {
-                *exact_hits.entry(part.name()).or_insert(0) += 1;
+        match world.arm().inverse(&c.centre, &c.axis) {
+            Ok(phi) => {
+                exact_total += 1;
+                let obstacle = cylinder_capsule(c, world.cylinder().length, world.cylinder().radius);
+                if let Some(part) = posture_collision(world.arm(), &phi, &obstacle) {
+                    *exact_hits.entry(part.name()).or_insert(0) += 1;
+                }
+            }
+            Err(e) => {
+                let reason = match e {
+                    kinematics::IkError::Unreachable { .. } => "unreachable",
+                    kinematics::IkError::Singular { .. } => "singular",
+                    kinematics::IkError::OnVerticalAxis { .. } => "on_axis",
+                    _ => "other",
+                };
+                *exact_failures.entry(reason).or_insert(0) += 1;
             }
         }
     }
@@ -287,6 +302,7 @@ pub fn grasp_stats<R: Rng + ?Sized>(
         failures_by_sole_cause,
         exact_posture_collision_rate,
         exact_posture_hits_by_part: exact_hits,
+        exact_grasp_failures: exact_failures,
     };
     (stats, outcomes)
 }

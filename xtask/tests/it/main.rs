@@ -150,8 +150,8 @@ fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(700));
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
+    let pid = nix::unistd::Pid::from_raw(i32::try_from(child.id()).unwrap());
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     let text = std::fs::read_to_string(Path::new(&out).join("checkpoint.json")).unwrap();
@@ -159,6 +159,11 @@ fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
     let step = cp["learner"]["step"].as_u64().unwrap();
     assert!(step > 0 && step < 400_000, "stopped at step {step}");
     assert_eq!(cp["format_version"], 1);
+    let o = xtask(&["resume", &out, "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let metrics = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
+    assert_eq!(metrics.lines().count(), 1 + 4001, "every test of the whole run");
+    assert!(!Path::new(&out).join("checkpoint.json").exists());
 }
 
 #[test]
