@@ -187,24 +187,31 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
-        let phi_star = estimate.phi.as_slice();
-        let a_star = estimate.a.as_ref().map(|a| a.as_slice());
-        let leaves = self.phi.len();
-        let mut update = |leaf: usize, h: f64| {
-            let c = rate * h;
-            blend(self.phi[leaf].as_mut_slice(), phi_star, c);
-            if let Some(a_star) = a_star {
-                blend(self.a[leaf].as_mut_slice(), a_star, c);
-            }
-        };
+        let phi_star = &estimate.phi;
         if outputs.is_dense() {
-            assert!(outputs.len() <= leaves, "more output weights than leaves");
-            for (leaf, &h) in outputs.weights().iter().enumerate() {
-                update(leaf, h);
+            assert!(outputs.len() <= self.phi.len(), "more output weights than leaves");
+            let leaves = self.phi.iter_mut().zip(self.a.iter_mut()).zip(outputs.weights());
+            match &estimate.a {
+                Some(a_star) => {
+                    for ((phi, a), &h) in leaves {
+                        let c = rate * h;
+                        blend(phi.as_mut_slice(), phi_star.as_slice(), c);
+                        blend(a.as_mut_slice(), a_star.as_slice(), c);
+                    }
+                }
+                None => {
+                    for ((phi, _), &h) in leaves {
+                        blend(phi.as_mut_slice(), phi_star.as_slice(), rate * h);
+                    }
+                }
             }
         } else {
             for (leaf, h) in outputs.iter() {
-                update(leaf, h);
+                let c = rate * h;
+                blend(self.phi[leaf].as_mut_slice(), phi_star.as_slice(), c);
+                if let Some(a_star) = &estimate.a {
+                    blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
+                }
             }
         }
     }
