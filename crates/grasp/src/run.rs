@@ -446,14 +446,23 @@ fn evaluate_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
 ) -> Evaluation {
     let depth = learner.som().depth();
     let seed = config.evaluation.seed ^ (learner.step() as u64).rotate_left(32);
-    let one = |(i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
-        // Camera noise in tests comes from streams of its own, so tests never disturb training.
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        rng.set_stream(i as u64);
+    // Camera noise in tests comes from streams of its own (one per trial), so tests never disturb
+    // training and do not depend on the order trials run in. Exact cameras draw nothing: their
+    // trials share one generator.
+    let exact = signals.is_some();
+    let one = |shared: &mut ChaCha8Rng, (i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
+        let mut own;
+        let rng = if exact {
+            shared
+        } else {
+            own = ChaCha8Rng::seed_from_u64(seed);
+            own.set_stream(i as u64);
+            &mut own
+        };
         let corrections = config.evaluation.corrections;
         let outcome = match signals {
-            Some(signals) => learner.trial_from(plant, cylinder, signals[i].as_ref()?, corrections, &mut rng),
-            None => learner.trial(plant, cylinder, corrections, &mut rng),
+            Some(signals) => learner.trial_from(plant, cylinder, signals[i].as_ref()?, corrections, rng),
+            None => learner.trial(plant, cylinder, corrections, rng),
         }
         .ok()?;
         let mut quantisation = [0.0; nested_som::MAX_DEPTH];
@@ -471,9 +480,14 @@ fn evaluate_with<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + Sync>(
     let records: Vec<Option<TrialRecord>> = match pool {
         Some(pool) => {
             use rayon::prelude::*;
-            pool.install(|| tests.par_iter().enumerate().map(one).collect())
+            pool.install(|| {
+                tests.par_iter().enumerate().map_init(|| ChaCha8Rng::seed_from_u64(seed), one).collect()
+            })
         }
-        None => tests.iter().enumerate().map(one).collect(),
+        None => {
+            let mut shared = ChaCha8Rng::seed_from_u64(seed);
+            tests.iter().enumerate().map(|t| one(&mut shared, t)).collect()
+        }
     };
     let mut quantisation = vec![0.0; depth];
     let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
