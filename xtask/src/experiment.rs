@@ -53,7 +53,8 @@ struct Common {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
-    /// Threads for the tests (default: every core); results are the same for any number.
+    /// Threads for the tests (default 1: chapter 12's tests are too short, about 0.5 ms each,
+    /// to gain from more); results are the same for any number.
     #[arg(long)]
     threads: Option<usize>,
     /// Save a checkpoint (checkpoint.json) after every this many training steps.
