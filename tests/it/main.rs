@@ -1,4 +1,5 @@
 //! Workspace-level integration tests: properties that span several crates.
 
 mod signals;
+mod tidy;
 mod urdf;
