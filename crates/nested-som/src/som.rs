@@ -563,17 +563,34 @@ pub(crate) fn nearest(level: &Level, x: &[f64], range: std::ops::Range<usize>) -
 
 fn nearest_fixed<const L: usize>(level: &Level, x: &[f64], range: std::ops::Range<usize>) -> (usize, f64) {
     let x: &[f64; L] = x.try_into().expect("slice of the level's input length");
-    let mut best = (range.start, f64::INFINITY);
-    for (i, w) in level.weights[range.start * L..range.end * L].chunks_exact(L).enumerate() {
+    let dist = |w: &[f64]| {
         let mut d = 0.0;
         for (a, b) in x.iter().zip(w) {
             d += (a - b) * (a - b);
         }
-        if d < best.1 {
-            best = (range.start + i, d);
+        d
+    };
+    // Two units per round, with independent chains, then a branch-free choice.
+    let weights = &level.weights[range.start * L..range.end * L];
+    let (mut best_i, mut best_d) = (0usize, f64::INFINITY);
+    let mut pairs = weights.chunks_exact(2 * L);
+    let mut i = 0;
+    for pair in pairs.by_ref() {
+        let (d0, d1) = (dist(&pair[..L]), dist(&pair[L..]));
+        let (j, d) = if d1 < d0 { (i + 1, d1) } else { (i, d0) };
+        if d < best_d {
+            (best_i, best_d) = (j, d);
+        }
+        i += 2;
+    }
+    let rest = pairs.remainder();
+    if !rest.is_empty() {
+        let d = dist(rest);
+        if d < best_d {
+            (best_i, best_d) = (i, d);
         }
     }
-    best
+    (range.start + best_i, best_d)
 }
 
 fn nearest_any(level: &Level, x: &[f64], range: std::ops::Range<usize>) -> (usize, f64) {
