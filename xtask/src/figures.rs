@@ -312,7 +312,14 @@ fn fig12_6(config: &ExperimentConfig, snapshots: &[Snapshot]) -> Option<String> 
     }
     svg.text(
         (left + cell + gap / 2.0, 20.0),
-        &format!("Fig. 12.6 ({}): sub-lattice of node {:?}", config.name, config.figures.subnet),
+        &if first.depth() > 2 {
+            format!(
+                "Fig. 12.6 ({}): leaf lattice under top node {:?} (first child at the levels between)",
+                config.name, config.figures.subnet
+            )
+        } else {
+            format!("Fig. 12.6 ({}): sub-lattice of node {:?}", config.name, config.figures.subnet)
+        },
         14.0,
         "middle",
         0.0,
