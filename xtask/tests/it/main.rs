@@ -144,12 +144,20 @@ fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
             "1",
             "--out",
             &out,
+            "--checkpoint-every",
+            "20000",
         ])
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
+    // The first periodic checkpoint shows the run (and its Ctrl-C handler) is under way.
+    let first = Path::new(&out).join("checkpoint.json");
+    let started = std::time::Instant::now();
+    while !first.exists() {
+        assert!(started.elapsed().as_secs() < 60, "no checkpoint within a minute");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
     let pid = nix::unistd::Pid::from_raw(i32::try_from(child.id()).unwrap());
     nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
     let o = child.wait_with_output().unwrap();
@@ -157,7 +165,7 @@ fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
     let text = std::fs::read_to_string(Path::new(&out).join("checkpoint.json")).unwrap();
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
     let step = cp["learner"]["step"].as_u64().unwrap();
-    assert!(step > 0 && step < 400_000, "stopped at step {step}");
+    assert!(step > 20_000 && step < 400_000, "stopped at step {step}");
     assert_eq!(cp["format_version"], 1);
     let o = xtask(&["resume", &out, "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));
