@@ -185,7 +185,8 @@ fn range_of(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64) {
 
 /// Fig. 12.5: the weights `w_r` of the top lattice projected on the focal planes of camera 1
 /// (left) and camera 2 (right), adjacent nodes joined, at each snapshot (rows); the
-/// workspace's edges in grey for reference.
+/// workspace's edges in grey for reference; for a two-level map, each node's sub-lattice drawn
+/// schematically at the node.
 fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> String {
     let corners = world.workspace().corners();
     let images: Vec<_> = corners.iter().filter_map(|c| world.rig().project(c).ok()).collect();
@@ -235,6 +236,22 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
             }
             for n in 0..snap.som.node_count(0) {
                 svg.circle(w(n), 2.2, "#1f4e9c");
+            }
+            // As in the seed, each node's sub-lattice drawn schematically at the node: its
+            // orientation weights in this camera's plane, shrunk to a small glyph.
+            if snap.som.depth() == 2 && snap.som.spec().levels[1].input.len() == 4 {
+                let size = snap.som.lattice(1).size();
+                let glyph = 2.0 * half / 45.0;
+                for n in 0..snap.som.node_count(0) {
+                    let c = snap.som.weight(0, n);
+                    let z = |leaf: usize| {
+                        let v = snap.som.weight(1, leaf);
+                        panel.map(c[2 * cam] + glyph * v[2 * cam], c[2 * cam + 1] + glyph * v[2 * cam + 1])
+                    };
+                    for (a, b) in lattice_edges(&snap.som, 1, n * size..(n + 1) * size) {
+                        svg.line(z(a), z(b), "#c0604a", 0.6);
+                    }
+                }
             }
             panel.axes(
                 &mut svg,
