@@ -40,6 +40,24 @@ fn finite<const N: usize>(v: SVector<f64, N>) -> Result<SVector<f64, N>, TrialEr
     if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(TrialError::NotFinite) }
 }
 
+/// The signal of the arm in posture `joints`, checked finite.
+fn observe_effector<const IN: usize, const OUT: usize, P: Plant<IN, OUT>, R: Rng + ?Sized>(
+    plant: &P,
+    joints: &SVector<f64, OUT>,
+    rng: &mut R,
+) -> Result<SVector<f64, IN>, TrialError> {
+    finite(plant.effector_signal(joints, rng).map_err(TrialError::EffectorUnseen)?)
+}
+
+/// A cylinder's signal, the winner, the gross move and the arm's signal after it.
+struct GrossObserved<const IN: usize, const OUT: usize> {
+    u: SVector<f64, IN>,
+    leaf: usize,
+    winner: nested_som::Winner,
+    phi_i: SVector<f64, OUT>,
+    v_i: SVector<f64, IN>,
+}
+
 /// The result of one trial (gross move and corrections) without learning.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrialOutcome<const IN: usize, const OUT: usize> {
@@ -234,14 +252,11 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         cylinder: &Cylinder,
         rng: &mut R,
     ) -> Result<usize, TrialError> {
-        let u = finite(plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?)?;
-        let (leaf, phi_i, winner) = self.gross_move(&u);
-        let phi_i = finite(phi_i)?;
-        let v_i = finite(plant.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
-        let dphi = self.maps.correction(leaf, &u, &v_i, 1.0);
-        let v_f = finite(plant.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?)?;
-        self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
-        Ok(leaf)
+        let g = self.gross_observed(plant, cylinder, rng)?;
+        let dphi = self.maps.correction(g.leaf, &g.u, &g.v_i, 1.0);
+        let v_f = observe_effector(plant, &(g.phi_i + dphi), rng)?;
+        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
+        Ok(g.leaf)
     }
 
     /// One training step of the grasp strategy (section 12.7) on `cylinder`: the gross move
@@ -262,15 +277,27 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         cylinder: &Cylinder,
         rng: &mut R,
     ) -> Result<usize, TrialError> {
-        let u = finite(slid.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?)?;
+        let g = self.gross_observed(slid, cylinder, rng)?;
+        let v_centre = observe_effector(centre, &g.phi_i, rng)?;
+        let dphi = self.maps.correction(g.leaf, &g.u, &v_centre, gain);
+        let v_f = observe_effector(slid, &(g.phi_i + dphi), rng)?;
+        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
+        Ok(g.leaf)
+    }
+
+    /// The first half of a training step: observe the cylinder (`u~`), find the winner, make the
+    /// gross move (12.8) and observe the arm after it (`v~_i`), every signal checked finite.
+    fn gross_observed<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        cylinder: &Cylinder,
+        rng: &mut R,
+    ) -> Result<GrossObserved<IN, OUT>, TrialError> {
+        let u = finite(plant.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?)?;
         let (leaf, phi_i, winner) = self.gross_move(&u);
         let phi_i = finite(phi_i)?;
-        let v_i = finite(slid.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
-        let v_centre = finite(centre.effector_signal(&phi_i, rng).map_err(TrialError::EffectorUnseen)?)?;
-        let dphi = self.maps.correction(leaf, &u, &v_centre, gain);
-        let v_f = finite(slid.effector_signal(&(phi_i + dphi), rng).map_err(TrialError::EffectorUnseen)?)?;
-        self.learn(&winner, &u, &v_i, &dphi, &(v_f - v_i));
-        Ok(leaf)
+        let v_i = observe_effector(plant, &phi_i, rng)?;
+        Ok(GrossObserved { u, leaf, winner, phi_i, v_i })
     }
 
     /// The estimate (12.10) and the adaptation of map (12.4)-(12.6) and outputs (12.11).
@@ -336,11 +363,10 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                     .effector_signal_and_error(cylinder, &phi, rng)
                     .map_err(TrialError::EffectorUnseen)?;
                 gross_error = Some(e);
-                v
+                finite(v)?
             } else {
-                plant.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?
+                observe_effector(plant, &phi, rng)?
             };
-            let v = finite(v)?;
             phi += self.maps.correction(leaf, &u, &v, 1.0);
         }
         Ok(TrialOutcome {
