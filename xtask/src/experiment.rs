@@ -8,7 +8,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use grasp::{Checkpoint, Control, Event, ExperimentConfig, Outcome, RunOptions, RunReport};
+use experiment::{
+    Checkpoint, Control, Event, Experiment, ExperimentConfig, LoadError, Outcome, RunError, RunOptions, RunReport,
+};
 
 use crate::Failure;
 use crate::files::write_atomic;
@@ -65,15 +67,11 @@ struct Common {
     stop_at_step: Option<usize>,
 }
 
-/// Reads and checks an experiment file; errors name `path:line:col` (syntax, unknown fields,
-/// wrong types) or `path: field: message` (semantic checks).
-pub fn load_config(path: &Path) -> Result<ExperimentConfig, Failure> {
-    ExperimentConfig::load(path).map_err(|e| Failure::Input(e.to_string()))
-}
-
 impl Run {
     pub fn run(&self) -> Result<(), Failure> {
-        let mut config = load_config(&self.config)?;
+        // Parsed, changed by the options, then checked once: errors name `path:line:col`
+        // (syntax, unknown fields, wrong types) or `path: field: message` (the check).
+        let mut config = ExperimentConfig::read(&self.config).map_err(|e| Failure::Input(e.to_string()))?;
         if let Some(seed) = self.seed {
             config.seed = seed;
         }
@@ -84,7 +82,9 @@ impl Run {
             config.steps = steps;
             config.figures.snapshots.retain(|&s| s <= steps);
         }
-        config.validate().map_err(|e| Failure::Input(format!("{}: {e}", self.config.display())))?;
+        let experiment =
+            config.check().map_err(|e| Failure::Input(LoadError::checked(&self.config, e).to_string()))?;
+        let config = experiment.config();
         let out = self
             .out
             .clone()
@@ -95,7 +95,7 @@ impl Run {
                 out.display()
             )));
         }
-        self.common.execute(&out, &config, None)
+        self.common.execute(&out, &experiment, None)
     }
 }
 
@@ -106,9 +106,9 @@ impl Resume {
             std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         let checkpoint: Checkpoint = serde_json::from_str(&text)
             .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
-        checkpoint.validate().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-        let config = checkpoint.config.clone();
-        self.common.execute(&self.dir, &config, Some(checkpoint))
+        let checked = checkpoint.check().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let experiment = checked.experiment().clone();
+        self.common.execute(&self.dir, &experiment, Some(checked))
     }
 }
 
@@ -130,9 +130,10 @@ impl Common {
     fn execute(
         &self,
         out: &Path,
-        config: &ExperimentConfig,
-        from: Option<Checkpoint>,
+        experiment: &Experiment,
+        from: Option<experiment::CheckedCheckpoint>,
     ) -> Result<(), Failure> {
+        let config = experiment.config();
         let options = self.options()?;
         std::fs::create_dir_all(out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
         let interrupted = Arc::new(AtomicBool::new(false));
@@ -173,10 +174,13 @@ impl Common {
             Event::Evaluated(_) => Control::Continue,
         };
         let outcome = match from {
-            None => grasp::run_with_options(config, &options, &mut observer),
-            Some(cp) => grasp::resume(cp, &options, &mut observer),
+            None => experiment::run_with_options(experiment, &options, &mut observer),
+            Some(cp) => experiment::resume(cp, &options, &mut observer),
         }
-        .map_err(|e| Failure::Input(format!("{}: {e}", config.name)))?;
+        .map_err(|e| match e {
+            RunError::Options(_) | RunError::State(_) => Failure::Input(e.to_string()),
+            _ => Failure::Other(e.to_string()),
+        })?;
         if let Some(e) = write_error {
             return Err(e);
         }
@@ -203,7 +207,7 @@ impl Common {
                     summary_json(config, &report, wall, options.threads)?.as_bytes(),
                 )?;
                 if !self.no_figures {
-                    crate::figures::write_all(out, config, &report)?;
+                    crate::figures::write_all(out, experiment, &report)?;
                 }
                 let cp = out.join(CHECKPOINT_FILE);
                 if cp.exists() {

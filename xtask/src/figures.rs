@@ -4,7 +4,8 @@
 
 use std::path::Path;
 
-use grasp::{ExperimentConfig, RunReport, Snapshot, World};
+use experiment::{Experiment, ExperimentConfig, RunReport, Snapshot};
+use grasp::World;
 use nested_som::NestedSom;
 
 use crate::Failure;
@@ -12,19 +13,19 @@ use crate::files::write_atomic;
 use crate::svg::{Panel, Svg, to_png};
 
 /// Writes every figure the run supports into `out`.
-pub fn write_all(out: &Path, config: &ExperimentConfig, report: &RunReport) -> Result<(), Failure> {
-    let world = World::new(&config.world).map_err(|e| Failure::Input(e.to_string()))?;
-    save(out, "fig12_5", &fig12_5(config, &world, &report.snapshots))?;
+pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Result<(), Failure> {
+    let (config, world) = (experiment.config(), experiment.world());
+    save(out, "fig12_5", &fig12_5(config, world, &report.snapshots))?;
     if let Some(svg) = fig12_6(config, &report.snapshots) {
         save(out, "fig12_6", &svg)?;
     }
     save(out, "fig12_7", &fig12_7(config, report))?;
     if let Some(g) = report.grasps.first() {
         if let Some((c, o)) = &g.success_example {
-            save(out, "fig12_9", &strobe(config, &world, c, o, "Fig. 12.9: a successful grasp"))?;
+            save(out, "fig12_9", &strobe(config, world, c, o, "Fig. 12.9: a successful grasp"))?;
         }
         if let Some((c, o)) = &g.failure_example {
-            save(out, "fig12_10", &strobe(config, &world, c, o, "Fig. 12.10 analogue: a failed grasp"))?;
+            save(out, "fig12_10", &strobe(config, world, c, o, "Fig. 12.10 analogue: a failed grasp"))?;
         }
     }
     Ok(())
@@ -40,7 +41,7 @@ fn strobe(
     outcome: &grasp::GraspOutcome,
     title: &str,
 ) -> String {
-    use grasp::collision::{arm_capsules, cylinder_capsule};
+    use grasp::collision::cylinder_capsule;
     let (cell, gap, left, top) = (330.0, 70.0, 70.0, 60.0);
     let mut svg = Svg::new(left + 3.0 * cell + 2.0 * gap + 20.0, top + cell + 110.0);
     let final_pose = world.arm().forward(outcome.postures.last().expect("a grasp has postures"));
@@ -61,7 +62,7 @@ fn strobe(
         // Range from all drawn points, equal in x and y.
         let mut pts = Vec::new();
         for phi in &outcome.postures {
-            for (_, c) in arm_capsules(world.arm(), phi) {
+            for (_, c) in world.arm().capsules(phi) {
                 pts.extend(project(view, &c.segment.start));
                 pts.extend(project(view, &c.segment.end));
             }
@@ -103,7 +104,7 @@ fn strobe(
         for (k, phi) in outcome.postures.iter().enumerate() {
             let shade = 200 - (170 * k / (count - 1).max(1)) as u32;
             let colour = format!("rgb({shade},{shade},{})", (shade + 55).min(255));
-            for (part, c) in arm_capsules(world.arm(), phi) {
+            for (part, c) in world.arm().capsules(phi) {
                 let width = 2.0 * c.radius * px_per_m;
                 seg(
                     &mut svg,
@@ -158,21 +159,6 @@ fn save(out: &Path, name: &str, svg: &str) -> Result<(), Failure> {
     write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
     let png = to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}")))?;
     write_atomic(&out.join(format!("{name}.png")), &png)
-}
-
-/// Lines between adjacent units of `som`'s lattice at `level`, among the nodes `nodes`.
-fn lattice_edges(som: &NestedSom, level: usize, nodes: std::ops::Range<usize>) -> Vec<(usize, usize)> {
-    let lattice = som.lattice(level);
-    let size = lattice.size();
-    let mut edges = Vec::new();
-    for a in nodes.clone() {
-        for b in a + 1..nodes.end {
-            if lattice.adjacent(a % size, b % size) {
-                edges.push((a, b));
-            }
-        }
-    }
-    edges
 }
 
 /// A range covering `values` with a margin, of at least `min_span`.
@@ -231,7 +217,7 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
                 let v = snap.som.weight(0, n);
                 panel.map(v[2 * cam], v[2 * cam + 1])
             };
-            for (a, b) in lattice_edges(&snap.som, 0, 0..snap.som.node_count(0)) {
+            for (a, b) in snap.som.lattice_edges(0, 0) {
                 svg.line(w(a), w(b), "#1f4e9c", 1.0);
             }
             for n in 0..snap.som.node_count(0) {
@@ -240,7 +226,6 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
             // As in the seed, each node's sub-lattice drawn schematically at the node: its
             // orientation weights in this camera's plane, shrunk to a small glyph.
             if snap.som.depth() == 2 && snap.som.spec().levels[1].input.len() == 4 {
-                let size = snap.som.lattice(1).size();
                 let glyph = 2.0 * half / 45.0;
                 for n in 0..snap.som.node_count(0) {
                     let c = snap.som.weight(0, n);
@@ -248,7 +233,7 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
                         let v = snap.som.weight(1, leaf);
                         panel.map(c[2 * cam] + glyph * v[2 * cam], c[2 * cam + 1] + glyph * v[2 * cam + 1])
                     };
-                    for (a, b) in lattice_edges(&snap.som, 1, n * size..(n + 1) * size) {
+                    for (a, b) in snap.som.lattice_edges(1, n) {
                         svg.line(z(a), z(b), "#c0604a", 0.6);
                     }
                 }
@@ -317,7 +302,7 @@ fn fig12_6(config: &ExperimentConfig, snapshots: &[Snapshot]) -> Option<String> 
                 let v = snap.som.weight(last, n);
                 panel.map(v[2 * cam], v[2 * cam + 1])
             };
-            for (a, b) in lattice_edges(&snap.som, last, nodes.clone()) {
+            for (a, b) in snap.som.lattice_edges(last, parent) {
                 svg.line(z(a), z(b), "#b5351b", 1.5);
             }
             for n in nodes.clone() {

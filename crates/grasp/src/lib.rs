@@ -1,24 +1,15 @@
 #![doc = include_str!("../README.md")]
 
-mod checkpoint;
 pub mod collision;
-mod config;
-mod learner;
+mod grasp_config;
 mod plant;
-mod run;
 mod strategy;
+mod trial;
 mod world;
 
-pub use checkpoint::{CHECKPOINT_VERSION, Checkpoint, LearnerState, RngState};
-pub use config::{
-    ConfigError, EvaluationConfig, ExperimentConfig, FiguresConfig, GraspConfig, LearnerConfig, LevelConfig,
-    LevelInit, LoadError, NetworkConfig, Task, Training,
-};
-pub use learner::{Learner, TrialError, TrialOutcome};
-pub use plant::{GripperPlant, Plant, PostureError, WristPlant};
-pub use run::{
-    Control, Evaluation, Event, GraspResult, Outcome, RunOptions, RunReport, Snapshot, evaluate, resume, run,
-    run_with_options, test_set,
-};
+pub use grasp_config::{GraspConfig, GraspStrategy};
+pub use local_linear_map::ConfigError;
+pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats};
-pub use world::{Cylinder, CylinderSpec, Workspace, World, WorldConfig, random_unit_vector, standard_normal};
+pub use trial::{TrialError, TrialOutcome, measured_trial};
+pub use world::{Cylinder, CylinderSpec, Workspace, World, WorldConfig, random_unit_vector};

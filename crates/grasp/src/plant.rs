@@ -1,8 +1,9 @@
-//! What the learner acts on: a plant turns a cylinder into a target signal and joint angles into
-//! the signal of the arm's end, as the cameras see them.
+//! What the learner acts on: the arms seen through the cameras, as [`Plant`]s whose targets are
+//! cylinders, and the true errors of a posture, which only the world knows.
 
 use kinematics::{Arm, WristArm};
 use nalgebra::{SVector, Vector4};
+use local_linear_map::Plant;
 use rand::Rng;
 use stereo::{ObservationError, StereoRig};
 
@@ -18,28 +19,11 @@ pub struct PostureError {
     pub orientation_deg: Option<f64>,
 }
 
-/// A camera-observed arm: `IN` the signal dimension, `OUT` the number of joints.
-pub trait Plant<const IN: usize, const OUT: usize> {
-    /// The target signal of a cylinder (`u~`).
-    ///
-    /// # Errors
-    /// If the cameras cannot see it.
-    fn target_signal<R: Rng + ?Sized>(
-        &self,
-        cylinder: &Cylinder,
-        rng: &mut R,
-    ) -> Result<SVector<f64, IN>, ObservationError>;
-
-    /// The signal of the arm's controlled point in posture `joints` (`v~`).
-    ///
-    /// # Errors
-    /// If the cameras cannot see it.
-    fn effector_signal<R: Rng + ?Sized>(
-        &self,
-        joints: &SVector<f64, OUT>,
-        rng: &mut R,
-    ) -> Result<SVector<f64, IN>, ObservationError>;
-
+/// A camera-observed arm in the world: a [`Plant`] whose targets are cylinders, with what a
+/// plant in a simulated world also knows, the true errors of a posture.
+pub trait WorldPlant<const IN: usize, const OUT: usize>:
+    Plant<IN, OUT, Target = Cylinder, Error = ObservationError>
+{
     /// The true errors of posture `joints` against `cylinder`, measured in the world.
     fn posture_error(&self, cylinder: &Cylinder, joints: &SVector<f64, OUT>) -> PostureError;
 
@@ -49,8 +33,8 @@ pub trait Plant<const IN: usize, const OUT: usize> {
         false
     }
 
-    /// [`Plant::effector_signal`] and [`Plant::posture_error`] of the same posture (a plant
-    /// may share the forward kinematics between them).
+    /// [`Plant::effector_signal`] and [`WorldPlant::posture_error`] of the same posture (a
+    /// plant may share the forward kinematics between them).
     ///
     /// # Errors
     /// If the cameras cannot see the arm.
@@ -92,6 +76,9 @@ impl GripperPlant<'_> {
 }
 
 impl Plant<8, 5> for GripperPlant<'_> {
+    type Target = Cylinder;
+    type Error = ObservationError;
+
     fn target_signal<R: Rng + ?Sized>(
         &self,
         c: &Cylinder,
@@ -108,7 +95,9 @@ impl Plant<8, 5> for GripperPlant<'_> {
         let pose = self.arm.forward(joints);
         Ok(self.rig.observe_gripper(&pose.slid_out(self.slide), &pose.lights, rng)?.to_vector())
     }
+}
 
+impl WorldPlant<8, 5> for GripperPlant<'_> {
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 5>) -> PostureError {
         self.pose_error(c, &self.arm.forward(joints))
     }
@@ -140,6 +129,9 @@ pub struct WristPlant<'a> {
 }
 
 impl Plant<4, 3> for WristPlant<'_> {
+    type Target = Cylinder;
+    type Error = ObservationError;
+
     fn target_signal<R: Rng + ?Sized>(
         &self,
         c: &Cylinder,
@@ -155,7 +147,9 @@ impl Plant<4, 3> for WristPlant<'_> {
     ) -> Result<Vector4<f64>, ObservationError> {
         self.rig.measure(&self.arm.forward(joints).wrist, rng)
     }
+}
 
+impl WorldPlant<4, 3> for WristPlant<'_> {
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 3>) -> PostureError {
         PostureError { position: (self.arm.forward(joints).wrist - c.centre).norm(), orientation_deg: None }
     }

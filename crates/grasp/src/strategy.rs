@@ -9,8 +9,10 @@ use kinematics::Joints;
 use rand::Rng;
 use serde::Serialize;
 
+use local_linear_map::{Learner, Plant};
+
 use crate::collision::{ArmPart, PathCollision, cylinder_capsule, path_collision, posture_collision};
-use crate::{Cylinder, GraspConfig, GripperPlant, Learner, Plant, PostureError, TrialError, World};
+use crate::{Cylinder, GraspStrategy, GripperPlant, PostureError, TrialError, World, WorldPlant};
 
 /// How the gripper closes in after the gross move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -61,7 +63,8 @@ impl GraspOutcome {
 
 /// Step size of approach move `n` (from 1).
 #[must_use]
-pub fn gain(config: &GraspConfig, approach: Approach, n: usize) -> f64 {
+pub fn gain(strategy: &GraspStrategy, approach: Approach, n: usize) -> f64 {
+    let config = strategy.config();
     match approach {
         Approach::SlidOut => (config.gain_base + config.gain_step * n as f64).min(config.gain_max),
         Approach::Direct => 1.0,
@@ -78,14 +81,15 @@ pub fn grasp<R: Rng + ?Sized>(
     learner: &Learner<8, 5>,
     centre: &GripperPlant<'_>,
     world: &World,
-    config: &GraspConfig,
+    strategy: &GraspStrategy,
     approach: Approach,
     cylinder: &Cylinder,
     rng: &mut R,
 ) -> Result<GraspOutcome, TrialError> {
+    let config = strategy.config();
     let arm = world.arm();
     let obstacle = cylinder_capsule(cylinder, world.cylinder().length, world.cylinder().radius);
-    let rest = Joints::from_iterator(config.rest_posture.iter().copied());
+    let rest = *strategy.rest_posture();
     let u = centre.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
     let (leaf, pre) = learner.gross(&u);
     let transit = path_collision(arm, &rest, &pre, &obstacle, config.path_resolution);
@@ -99,7 +103,7 @@ pub fn grasp<R: Rng + ?Sized>(
         if config.tolerance > 0.0 && (u - v).norm() < config.tolerance {
             break;
         }
-        let next = phi + learner.maps().correction(leaf, &u, &v, gain(config, approach, n));
+        let next = phi + learner.maps().correction(leaf, &u, &v, gain(strategy, approach, n));
         if approach_hit.is_none()
             && let Some(hit) = path_collision(arm, &phi, &next, &obstacle, config.path_resolution)
         {
@@ -199,13 +203,14 @@ pub fn grasp_stats<R: Rng + ?Sized>(
     learner: &Learner<8, 5>,
     centre: &GripperPlant<'_>,
     world: &World,
-    config: &GraspConfig,
+    strategy: &GraspStrategy,
     approach: Approach,
     tests: &[Cylinder],
     rng: &mut R,
 ) -> (GraspStats, Vec<Option<GraspOutcome>>) {
+    let config = strategy.config();
     let outcomes: Vec<Option<GraspOutcome>> =
-        tests.iter().map(|c| grasp(learner, centre, world, config, approach, c, rng).ok()).collect();
+        tests.iter().map(|c| grasp(learner, centre, world, strategy, approach, c, rng).ok()).collect();
     let done: Vec<&GraspOutcome> = outcomes.iter().flatten().collect();
     let n = done.len().max(1) as f64;
     let share = |f: &dyn Fn(&GraspOutcome) -> bool| done.iter().filter(|o| f(o)).count() as f64 / n;

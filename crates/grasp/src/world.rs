@@ -1,12 +1,13 @@
-//! The world model: the arm, the two cameras, the workspace and the cylinders presented in it.
+//! **The world model**: the arm, the two cameras, the workspace and the cylinders presented in
+//! it. [`WorldConfig`] is its plain form; [`World::new`] checks it, once.
 
 use kinematics::{Arm, GripperGeometry, LinkGeometry, WristArm};
 use nalgebra::{Point3, Vector3};
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
-use stereo::{CameraSpec, Orientation, StereoRig};
+use stereo::{CameraSpec, StereoRig};
 
-use crate::ConfigError;
+use local_linear_map::ConfigError;
 
 /// The box in which cylinder centres are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -95,13 +96,6 @@ pub fn random_unit_vector<R: Rng + ?Sized>(rng: &mut R) -> Vector3<f64> {
     Vector3::new(r * azimuth.cos(), r * azimuth.sin(), z)
 }
 
-/// A standard normal number (Box-Muller, one of the pair).
-pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    let u1 = 1.0 - rng.random::<f64>();
-    let u2 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 /// The serialisable description of the world; [`World::new`] checks it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -121,17 +115,10 @@ pub struct WorldConfig {
 impl Default for WorldConfig {
     /// The design brief's world.
     fn default() -> Self {
-        let camera = |position: Point3<f64>| CameraSpec {
-            position,
-            orientation: Orientation::LookAt { target: Point3::new(0.5, 0.0, 0.1), up: Vector3::z() },
-            focal: 4.0,
-            pixel_pitch: None,
-            noise_sigma: 0.0,
-        };
         Self {
             links: LinkGeometry::default(),
             gripper: GripperGeometry::default(),
-            cameras: [camera(Point3::new(0.5, -1.4, 0.7)), camera(Point3::new(-0.5, 0.3, 1.0))],
+            cameras: StereoRig::default_specs(),
             workspace: Workspace::default(),
             cylinder: CylinderSpec::default(),
         }

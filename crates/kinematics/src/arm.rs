@@ -3,7 +3,7 @@
 use nalgebra::{Point3, SMatrix, SVector, Vector3};
 
 use crate::planar::{base_angle, radial_frame, two_link};
-use crate::{GeometryError, GripperGeometry, IkError, LinkGeometry, Segment, wrap_angle};
+use crate::{GeometryError, GripperGeometry, IkError, LinkGeometry, wrap_angle};
 
 /// Joint angles `(theta1, theta2, theta3, beta1, beta2)` of the arm with gripper.
 pub type Joints = SVector<f64, 5>;
@@ -46,18 +46,6 @@ impl Pose {
     pub fn slid_out(&self, distance: f64) -> Point3<f64> {
         self.centre + distance * self.axis
     }
-}
-
-/// The capsule axes of the gripper for collision checks (all of radius
-/// [`GripperGeometry::finger_radius`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GripperCapsules {
-    /// The two jaws, at `+b` and `-b`, from `jaw_start` to `jaw_end` along `a`.
-    pub jaws: [Segment; 2],
-    /// The palm joining the jaws at `jaw_start`.
-    pub palm: Segment,
-    /// The stub from the wrist to the palm.
-    pub stub: Segment,
 }
 
 /// The 5-DOF arm with gripper of chapter 12: a turning base, shoulder and elbow joints, and a
@@ -147,20 +135,6 @@ impl Arm {
             normal,
             binormal,
             lights: [centre + h * normal, centre - h * normal],
-        }
-    }
-
-    /// The gripper's capsule axes in the posture `pose`.
-    #[must_use]
-    pub fn gripper_capsules(&self, pose: &Pose) -> GripperCapsules {
-        let g = &self.gripper;
-        let along = |s: f64| pose.wrist + s * pose.axis;
-        let side = g.jaw_offset * pose.binormal;
-        let jaw = |sign: f64| Segment::new(along(g.jaw_start) + sign * side, along(g.jaw_end) + sign * side);
-        GripperCapsules {
-            jaws: [jaw(1.0), jaw(-1.0)],
-            palm: Segment::new(along(g.jaw_start) + side, along(g.jaw_start) - side),
-            stub: Segment::new(pose.wrist, along(g.jaw_start)),
         }
     }
 

@@ -11,6 +11,7 @@
 //! eq. (12.1): `n = -sin(beta1)cos(beta2) n1 - sin(beta2) n2 + cos(beta1)cos(beta2) n3`.
 
 mod arm;
+mod capsule;
 mod error;
 mod geometry;
 mod planar;
@@ -18,7 +19,8 @@ mod segment;
 mod urdf;
 mod wrist_arm;
 
-pub use arm::{Arm, GripperCapsules, Joints, Pose};
+pub use arm::{Arm, Joints, Pose};
+pub use capsule::{ArmPart, Capsule, GripperCapsules, segment_distance};
 pub use error::{GeometryError, IkError};
 pub use geometry::{GripperGeometry, LinkGeometry};
 pub use segment::Segment;

@@ -79,6 +79,13 @@ impl Lattice {
         (self.distance2(i, j) - 1.0).abs() < 1e-9
     }
 
+    /// Every pair of adjacent units `(i, j)` with `i < j`, in increasing order of `i`, then `j`:
+    /// the lines a drawing of the lattice joins.
+    pub fn edges(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let size = self.size();
+        (0..size).flat_map(move |i| (i + 1..size).filter(move |&j| self.adjacent(i, j)).map(move |j| (i, j)))
+    }
+
     /// Fills the scratch `tables` ([`Lattice::table_len`] long) for the Gaussian
     /// `exp(-|c_j - c_winner|^2 / (2 width^2))`: first its value at each integer distance, then
     /// one table per axis. The Gaussian of a squared Euclidean distance is the product of one

@@ -2,14 +2,18 @@
 
 mod lattice;
 mod measures;
+mod neighbourhood;
 mod persist;
 mod schedule;
 mod som;
 mod spec;
+mod winner;
 
 pub use lattice::Lattice;
 pub use measures::LevelQuality;
 pub use persist::{FORMAT_VERSION, SavedNestedSom};
 pub use schedule::Schedule;
-pub use som::{Neighbourhood, NestedSom, NodeWeights, Winner};
+pub use neighbourhood::{Neighbourhood, NodeWeights};
+pub use som::NestedSom;
+pub use winner::Winner;
 pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SpecError};

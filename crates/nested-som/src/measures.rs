@@ -1,7 +1,7 @@
 //! Map quality per level: quantisation error and topographic error.
 
 use crate::NestedSom;
-use crate::som::{distance2, two_nearest};
+use crate::winner::{distance2, two_nearest};
 
 /// Quality of one level of a map over a set of samples.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, SVector, Vector2, Vector3, Vector4};
 use rand::Rng;
 
-use crate::{Camera, CameraError, CameraSpec, ObservationError};
+use crate::{Camera, CameraError, CameraSpec, ObservationError, Orientation};
 
 /// An 8-D visual signal: a position part (the point's image in camera 1, then camera 2) and an
 /// orientation part (the bar's image vectors in camera 1 and camera 2, concatenated and
@@ -36,18 +36,28 @@ pub struct StereoRig {
 }
 
 impl Default for StereoRig {
-    /// The design brief's rig: both cameras look at `(0.5, 0, 0.1)` with up `+z` and `f = 4`;
-    /// camera 1 at `(0.5, -1.4, 0.7)` (to the side), camera 2 at `(-0.5, 0.3, 1.0)` (behind and
-    /// above the shoulder).
+    /// The design brief's rig, [`StereoRig::default_specs`].
     fn default() -> Self {
-        let target = Point3::new(0.5, 0.0, 0.1);
-        let up = Vector3::z();
-        let cam = |p: Point3<f64>| Camera::look_at(p, target, up, 4.0).expect("default camera is valid");
-        Self::new(cam(Point3::new(0.5, -1.4, 0.7)), cam(Point3::new(-0.5, 0.3, 1.0)))
+        Self::from_specs(&Self::default_specs()).expect("the default cameras are valid")
     }
 }
 
 impl StereoRig {
+    /// The design brief's two cameras: both look at `(0.5, 0, 0.1)` with up `+z` and `f = 4`,
+    /// without noise or pixel grid; camera 1 at `(0.5, -1.4, 0.7)` (to the side), camera 2 at
+    /// `(-0.5, 0.3, 1.0)` (behind and above the shoulder).
+    #[must_use]
+    pub fn default_specs() -> [CameraSpec; 2] {
+        let camera = |position: Point3<f64>| CameraSpec {
+            position,
+            orientation: Orientation::LookAt { target: Point3::new(0.5, 0.0, 0.1), up: Vector3::z() },
+            focal: 4.0,
+            pixel_pitch: None,
+            noise_sigma: 0.0,
+        };
+        [camera(Point3::new(0.5, -1.4, 0.7)), camera(Point3::new(-0.5, 0.3, 1.0))]
+    }
+
     /// A rig of two cameras.
     #[must_use]
     pub const fn new(camera1: Camera, camera2: Camera) -> Self {

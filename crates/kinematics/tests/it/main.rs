@@ -1,6 +1,7 @@
 //! Properties of the kinematics crate: round trips, identities, Jacobians and error paths.
 
 mod arm;
+mod capsule;
 mod wrist_arm;
 
 use nalgebra::{Point3, Vector3};

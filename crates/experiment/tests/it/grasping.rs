@@ -1,15 +1,16 @@
 //! The grasp strategy: a short grasp-learning run with an asserted success rate.
 
-use grasp::{Approach, run};
+use experiment::run;
+use grasp::Approach;
 
-use crate::config;
+use crate::{checked, config};
 use crate::reaching::short;
 
 #[test]
 fn a_short_grasp_learning_run_grasps() {
     let mut c = short(config("grasp"), 10_000, 300);
     c.grasp.as_mut().unwrap().compare_direct = true;
-    let report = run(&c, &mut |_| {}).unwrap();
+    let report = run(&checked(&c), &mut |_| {}).unwrap();
     assert_eq!(report.grasps.len(), 2);
     let seed = &report.grasps[0].stats;
     let direct = &report.grasps[1].stats;

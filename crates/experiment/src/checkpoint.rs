@@ -2,12 +2,12 @@
 //! generator, step, tests and snapshots so far), in a versioned serde format, from which a run
 //! continues exactly as if it had never stopped.
 
-use nested_som::NestedSom;
+use local_linear_map::{ConfigError, LearnerState};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{ConfigError, Evaluation, ExperimentConfig, Snapshot};
+use crate::{Evaluation, Experiment, ExperimentConfig, Snapshot};
 
 /// The checkpoint format this crate writes and reads.
 pub const CHECKPOINT_VERSION: u32 = 1;
@@ -42,22 +42,6 @@ impl RngState {
     }
 }
 
-/// The learned state of a [`crate::Learner`]: the map, the per-leaf outputs and matrices
-/// (leaf-major, each matrix column-major), and the step. Its schedules and rules come from the
-/// experiment's config.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LearnerState {
-    /// The nested map.
-    pub som: NestedSom,
-    /// `leaves * OUT` output values.
-    pub phi: Vec<f64>,
-    /// `leaves * OUT * IN` matrix entries.
-    pub matrices: Vec<f64>,
-    /// Training steps taken.
-    pub step: usize,
-}
-
 /// A run stopped between two training steps.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -80,12 +64,34 @@ pub struct Checkpoint {
     pub unseen_in_a_row: usize,
 }
 
+/// A checkpoint whose version and config have been checked: what [`crate::resume`] takes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckedCheckpoint {
+    pub(crate) experiment: Experiment,
+    pub(crate) checkpoint: Checkpoint,
+}
+
+impl CheckedCheckpoint {
+    /// The checked experiment of the stopped run.
+    #[must_use]
+    pub fn experiment(&self) -> &Experiment {
+        &self.experiment
+    }
+
+    /// The checkpoint.
+    #[must_use]
+    pub fn checkpoint(&self) -> &Checkpoint {
+        &self.checkpoint
+    }
+}
+
 impl Checkpoint {
-    /// Checks the version and the config.
+    /// Checks the version and the config (the learned state is checked against the config
+    /// when the run resumes).
     ///
     /// # Errors
-    /// A [`ConfigError`] naming the problem.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    /// A [`ConfigError`] naming the problem (config fields under `config.`).
+    pub fn check(self) -> Result<CheckedCheckpoint, ConfigError> {
         if self.format_version != CHECKPOINT_VERSION {
             return Err(ConfigError::new(
                 "format_version",
@@ -95,13 +101,7 @@ impl Checkpoint {
                 ),
             ));
         }
-        self.config.validate().map_err(|e| ConfigError::new(format!("config.{}", e.path), e.message))?;
-        if self.learner.step > self.config.steps {
-            return Err(ConfigError::new(
-                "learner.step",
-                format!("{} is past the run's {} steps", self.learner.step, self.config.steps),
-            ));
-        }
-        Ok(())
+        let experiment = self.config.clone().check().map_err(|e| e.under("config"))?;
+        Ok(CheckedCheckpoint { experiment, checkpoint: self })
     }
 }

@@ -2,10 +2,12 @@
 //! early and late in training), one evaluation trial, the whole experiment, and the step of a
 //! large net (8x14x4 of 5x5, 11,200 leaves).
 //!
-//! Run with `cargo bench -p visuomotor-grasp --bench learner`.
+//! Run with `cargo bench -p visuomotor-experiment --bench learner`.
 
 use divan::{Bencher, black_box};
-use grasp::{ExperimentConfig, GripperPlant, Learner, World, run, test_set};
+use experiment::{ExperimentConfig, run, test_set};
+use grasp::{GripperPlant, World};
+use local_linear_map::Learner;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -21,7 +23,8 @@ fn plant(world: &World) -> GripperPlant<'_> {
 fn trained(config: &ExperimentConfig, world: &World, steps: usize) -> (Learner<8, 5>, ChaCha8Rng) {
     let p = plant(world);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let mut learner = Learner::<8, 5>::new(config, world, &p, &mut rng).unwrap();
+    let controller = config.controller_params().check::<8, 5>().unwrap();
+    let mut learner = Learner::new(&controller, &p, |rng| world.sample_cylinder(rng), &mut rng).unwrap();
     while learner.step() < steps {
         let c = world.sample_cylinder(&mut rng);
         let _ = learner.train_step(&p, &c, &mut rng);
@@ -84,7 +87,8 @@ fn whole_chapter12_experiment_cutoff_1e3(bencher: Bencher) {
     let mut config = ExperimentConfig::chapter12();
     config.figures.snapshots.clear();
     config.network.cutoff = 1e-3;
-    bencher.bench_local(|| black_box(run(&config, &mut |_| {}).unwrap().last().position_m));
+    let experiment = config.check().unwrap();
+    bencher.bench_local(|| black_box(run(&experiment, &mut |_| {}).unwrap().last().position_m));
 }
 
 #[divan::bench(args = [0, 9999], sample_count = 100, sample_size = 10)]
@@ -98,7 +102,7 @@ fn evaluation_trial(bencher: Bencher) {
     let world = World::default();
     let (learner, mut rng) = trained(&config, &world, 10_000);
     let p = plant(&world);
-    let tests = test_set(&config, &world);
+    let tests = test_set(&config.check().unwrap());
     let mut i = 0;
     bencher.bench_local(|| {
         i = (i + 1) % tests.len();
@@ -110,5 +114,6 @@ fn evaluation_trial(bencher: Bencher) {
 fn whole_chapter12_experiment(bencher: Bencher) {
     let mut config = ExperimentConfig::chapter12();
     config.figures.snapshots.clear();
-    bencher.bench_local(|| black_box(run(&config, &mut |_| {}).unwrap().last().position_m));
+    let experiment = config.check().unwrap();
+    bencher.bench_local(|| black_box(run(&experiment, &mut |_| {}).unwrap().last().position_m));
 }

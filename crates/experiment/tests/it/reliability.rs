@@ -1,18 +1,20 @@
 //! Reliability: checkpoints and resuming, thread-count independence, numeric guards.
 
-use grasp::{
-    Checkpoint, Control, Cylinder, Event, ExperimentConfig, GripperPlant, Learner, Outcome, Plant,
-    PostureError, RngState, RunOptions, TrialError, World, resume, run_with_options,
+use experiment::{
+    Checkpoint, Control, Event, ExperimentConfig, Outcome, RngState, RunError, RunOptions, resume,
+    run_with_options,
 };
+use grasp::{Cylinder, GripperPlant, TrialError, World};
+use local_linear_map::{Learner, Plant};
 use nalgebra::SVector;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use stereo::ObservationError;
 
-use crate::config;
+use crate::{checked, config};
 use crate::reaching::short;
 
-fn finished(outcome: Outcome) -> grasp::RunReport {
+fn finished(outcome: Outcome) -> experiment::RunReport {
     match outcome {
         Outcome::Finished(r) => r,
         Outcome::Stopped(_) => panic!("the run stopped"),
@@ -25,9 +27,9 @@ fn one_and_two_threads_give_the_same_results() {
     c.world.cameras[0].noise_sigma = 1e-3; // noise drawn in the tests, too
     let go = &mut |_: Event<'_>| Control::Continue;
     let serial =
-        finished(run_with_options(&c, &RunOptions { threads: 1, checkpoint_every: None }, go).unwrap());
+        finished(run_with_options(&checked(&c), &RunOptions { threads: 1, checkpoint_every: None }, go).unwrap());
     let parallel =
-        finished(run_with_options(&c, &RunOptions { threads: 2, checkpoint_every: None }, go).unwrap());
+        finished(run_with_options(&checked(&c), &RunOptions { threads: 2, checkpoint_every: None }, go).unwrap());
     assert_eq!(serial.evaluations, parallel.evaluations);
     assert_eq!(serial.learner, parallel.learner);
 }
@@ -37,8 +39,8 @@ fn one_and_two_threads_give_the_same_results() {
 fn stop_and_resume(mut c: ExperimentConfig, k: usize) {
     c.world.cameras[1].noise_sigma = 5e-4; // the generator's position matters
     let options = RunOptions { threads: 1, checkpoint_every: None };
-    let whole = finished(run_with_options(&c, &options, &mut |_| Control::Continue).unwrap());
-    let stopped = run_with_options(&c, &options, &mut |e| match e {
+    let whole = finished(run_with_options(&checked(&c), &options, &mut |_| Control::Continue).unwrap());
+    let stopped = run_with_options(&checked(&c), &options, &mut |e| match e {
         Event::Step(step, _) if step == k => Control::Stop,
         _ => Control::Continue,
     })
@@ -48,7 +50,7 @@ fn stop_and_resume(mut c: ExperimentConfig, k: usize) {
     let text = serde_json::to_string(&*cp).unwrap();
     let back: Checkpoint = serde_json::from_str(&text).unwrap();
     assert_eq!(back, *cp, "the checkpoint survives JSON exactly");
-    let resumed = finished(resume(back, &options, &mut |_| Control::Continue).unwrap());
+    let resumed = finished(resume(back.check().unwrap(), &options, &mut |_| Control::Continue).unwrap());
     assert_eq!(resumed.evaluations, whole.evaluations);
     assert_eq!(resumed.snapshots, whole.snapshots);
     assert_eq!(resumed.skipped_steps, whole.skipped_steps);
@@ -70,7 +72,7 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
     let options = RunOptions { threads: 1, checkpoint_every: Some(250) };
     let mut offered = Vec::new();
     let whole = finished(
-        run_with_options(&c, &options, &mut |e| {
+        run_with_options(&checked(&c), &options, &mut |e| {
             if let Event::Checkpoint(cp) = e {
                 offered.push(cp.clone());
             }
@@ -79,7 +81,7 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
         .unwrap(),
     );
     assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), vec![250, 500, 750]);
-    let resumed = finished(resume(offered[1].clone(), &options, &mut |_| Control::Continue).unwrap());
+    let resumed = finished(resume(offered[1].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap());
     assert_eq!(resumed.evaluations, whole.evaluations);
     assert_eq!(resumed.learner, whole.learner);
 }
@@ -88,24 +90,35 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
 fn bad_checkpoints_are_refused() {
     let c = short(config("chapter12"), 100, 20);
     let options = RunOptions::default();
-    let Outcome::Stopped(cp) = run_with_options(&c, &options, &mut |_| Control::Stop).unwrap() else {
+    let Outcome::Stopped(cp) = run_with_options(&checked(&c), &options, &mut |_| Control::Stop).unwrap() else {
         panic!("expected a stop")
+    };
+    // Refused by the check (the version, the config) or on resuming (the learned state).
+    let refused = |cp: Checkpoint| match cp.check() {
+        Err(e) => e.path,
+        Ok(checked) => match resume(checked, &options, &mut |_| Control::Continue).unwrap_err() {
+            RunError::State(e) => e.path,
+            other => panic!("{other}"),
+        },
     };
     let mut wrong = (*cp).clone();
     wrong.format_version = 99;
-    assert_eq!(resume(wrong, &options, &mut |_| Control::Continue).unwrap_err().path, "format_version");
+    assert_eq!(refused(wrong), "format_version");
+    let mut wrong = (*cp).clone();
+    wrong.config.steps = 0;
+    assert_eq!(refused(wrong), "config.steps");
     let mut wrong = (*cp).clone();
     wrong.config.network.levels[1].shape = vec![4, 4];
-    assert_eq!(resume(wrong, &options, &mut |_| Control::Continue).unwrap_err().path, "learner.som");
+    assert_eq!(refused(wrong), "learner.som");
     let mut wrong = (*cp).clone();
     wrong.learner.phi.pop();
-    assert_eq!(resume(wrong, &options, &mut |_| Control::Continue).unwrap_err().path, "learner");
+    assert_eq!(refused(wrong), "learner");
     let mut wrong = (*cp).clone();
     wrong.learner.matrices[7] = f64::NAN;
-    assert_eq!(resume(wrong, &options, &mut |_| Control::Continue).unwrap_err().path, "learner");
+    assert_eq!(refused(wrong), "learner");
     let mut wrong = *cp;
     wrong.learner.step = 101;
-    assert_eq!(resume(wrong, &options, &mut |_| Control::Continue).unwrap_err().path, "learner.step");
+    assert_eq!(refused(wrong), "learner.step");
 }
 
 #[test]
@@ -130,6 +143,9 @@ struct Degenerate<'a> {
 }
 
 impl Plant<8, 5> for Degenerate<'_> {
+    type Target = Cylinder;
+    type Error = ObservationError;
+
     fn target_signal<R: Rng + ?Sized>(
         &self,
         c: &Cylinder,
@@ -149,19 +165,15 @@ impl Plant<8, 5> for Degenerate<'_> {
         s[6] *= self.effector;
         Ok(s)
     }
-
-    fn posture_error(&self, c: &Cylinder, j: &SVector<f64, 5>) -> PostureError {
-        self.inner.posture_error(c, j)
-    }
 }
 
 #[test]
 fn nan_and_infinity_never_enter_the_network() {
-    let config = ExperimentConfig::chapter12();
+    let controller = ExperimentConfig::chapter12().controller_params().check::<8, 5>().unwrap();
     let world = World::default();
     let inner = GripperPlant { arm: world.arm(), rig: world.rig(), cylinder_length: 0.1, slide: 0.0 };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let mut learner = Learner::<8, 5>::new(&config, &world, &inner, &mut rng).unwrap();
+    let mut learner = Learner::new(&controller, &inner, |rng| world.sample_cylinder(rng), &mut rng).unwrap();
     let c = world.sample_cylinder(&mut rng);
     for (target, effector) in [(f64::NAN, 1.0), (f64::INFINITY, 1.0), (0.0, f64::NAN), (0.0, f64::INFINITY)] {
         let bad = Degenerate { inner, target, effector };

@@ -4,7 +4,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use grasp::{ExperimentConfig, GripperPlant, Learner, World};
+use experiment::ExperimentConfig;
+use grasp::{GripperPlant, World};
+use local_linear_map::Learner;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -49,10 +51,12 @@ fn training_steps_and_trials_do_not_allocate() {
         let mut config = ExperimentConfig::chapter12();
         config.network.cutoff = cutoff;
         let world = World::new(&config.world).unwrap();
+        let controller = config.controller_params().check::<8, 5>().unwrap();
         let plant = GripperPlant { arm: world.arm(), rig: world.rig(), cylinder_length: 0.1, slide: 0.0 };
         let centre = GripperPlant { slide: 0.15, ..plant };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut learner = Learner::<8, 5>::new(&config, &world, &plant, &mut rng).unwrap();
+        let mut learner =
+            Learner::new(&controller, &plant, |rng| world.sample_cylinder(rng), &mut rng).unwrap();
         let cylinders: Vec<_> = (0..500).map(|_| world.sample_cylinder(&mut rng)).collect();
         // Sanity: the counter sees allocations.
         assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 10]))) >= 1);

@@ -1,9 +1,9 @@
 //! The reaching learner: short deterministic runs with asserted error bounds, and config
 //! checks that name the field.
 
-use grasp::{ExperimentConfig, LevelInit, Task, run};
+use experiment::{ExperimentConfig, LevelInit, Task, run};
 
-use crate::config;
+use crate::{checked, config};
 
 pub fn short(mut c: ExperimentConfig, steps: usize, cylinders: usize) -> ExperimentConfig {
     c.steps = steps;
@@ -16,7 +16,7 @@ pub fn short(mut c: ExperimentConfig, steps: usize, cylinders: usize) -> Experim
 #[test]
 fn chapter12_learns_in_three_thousand_steps() {
     let c = short(config("chapter12"), 3000, 300);
-    let report = run(&c, &mut |_| {}).unwrap();
+    let report = run(&checked(&c), &mut |_| {}).unwrap();
     let first = &report.evaluations[0];
     let last = report.last();
     assert_eq!(report.evaluations.len(), 5);
@@ -35,7 +35,7 @@ fn chapter12_learns_in_three_thousand_steps() {
 fn chapter11_learns_in_three_thousand_steps() {
     let c = short(config("chapter11"), 3000, 300);
     assert_eq!(c.task, Task::Wrist);
-    let report = run(&c, &mut |_| {}).unwrap();
+    let report = run(&checked(&c), &mut |_| {}).unwrap();
     let last = report.last();
     assert!(last.orientation_deg.is_none());
     assert!(last.position_pct < 0.1, "{last:?}");
@@ -45,7 +45,7 @@ fn chapter11_learns_in_three_thousand_steps() {
 fn a_three_level_hierarchy_learns() {
     let c = short(config("deep"), 3000, 300);
     assert_eq!(c.network.levels.len(), 3);
-    let report = run(&c, &mut |_| {}).unwrap();
+    let report = run(&checked(&c), &mut |_| {}).unwrap();
     let last = report.last();
     assert!(last.position_pct < 3.0, "{last:?}");
     assert!(last.orientation_deg.unwrap() < 10.0, "{last:?}");
@@ -54,12 +54,12 @@ fn a_three_level_hierarchy_learns() {
 #[test]
 fn runs_are_deterministic_for_a_seed() {
     let c = short(config("chapter12"), 600, 100);
-    let a = run(&c, &mut |_| {}).unwrap();
-    let b = run(&c, &mut |_| {}).unwrap();
+    let a = run(&checked(&c), &mut |_| {}).unwrap();
+    let b = run(&checked(&c), &mut |_| {}).unwrap();
     assert_eq!(a.evaluations, b.evaluations);
     let mut other = c.clone();
     other.seed += 1;
-    let d = run(&other, &mut |_| {}).unwrap();
+    let d = run(&checked(&other), &mut |_| {}).unwrap();
     assert_ne!(a.last(), d.last());
 }
 
@@ -68,9 +68,8 @@ fn semantic_errors_name_the_field() {
     let check = |edit: &dyn Fn(&mut ExperimentConfig), path: &str| {
         let mut c = config("chapter12");
         edit(&mut c);
-        let err = c.validate().expect_err(path);
+        let err = c.check().expect_err(path);
         assert_eq!(err.path, path, "{err}");
-        assert!(run(&c, &mut |_| {}).is_err());
     };
     check(&|c| c.steps = 0, "steps");
     check(&|c| c.network.levels[1].shape = vec![3, 0], "network.levels[1].shape[1]");
@@ -111,5 +110,5 @@ fn semantic_errors_name_the_field() {
 #[test]
 fn the_chapter12_file_is_the_seed_experiment() {
     assert_eq!(config("chapter12"), ExperimentConfig::chapter12());
-    ExperimentConfig::chapter12().validate().unwrap();
+    ExperimentConfig::chapter12().check().unwrap();
 }

@@ -1,0 +1,169 @@
+//! The one check of an experiment: [`ExperimentConfig::check`] turns the file's plain form into
+//! an [`Experiment`], holding the checked world, controller config and grasp strategy, which
+//! is all the run takes. Nothing downstream validates again.
+
+use grasp::{GraspStrategy, World};
+use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
+
+use crate::{ExperimentConfig, Task, Training};
+
+/// The controller's checked config, of the task's dimensions.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Controller {
+    /// Chapter 11: 4-D signals, 3 joints.
+    Wrist(ControllerConfig<4, 3>),
+    /// Chapter 12: 8-D signals, 5 joints.
+    Gripper(ControllerConfig<8, 5>),
+}
+
+/// A checked experiment: made only by [`ExperimentConfig::check`] (or by loading a file), so
+/// it always describes a run that can start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment {
+    config: ExperimentConfig,
+    world: World,
+    controller: Controller,
+    grasp: Option<GraspStrategy>,
+}
+
+impl Experiment {
+    /// The plain config it was made from.
+    #[must_use]
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.config
+    }
+
+    /// The world.
+    #[must_use]
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The controller's config.
+    #[must_use]
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The grasp strategy, if grasps are tested after training.
+    #[must_use]
+    pub fn grasp(&self) -> Option<&GraspStrategy> {
+        self.grasp.as_ref()
+    }
+
+    /// Index in the top level of the node the figures' `subnet` names (row-major).
+    #[must_use]
+    pub fn subnet_index(&self) -> usize {
+        self.config.subnet_index()
+    }
+}
+
+impl ExperimentConfig {
+    /// The controller's own params: the network, the learner's rates and rule, its initial
+    /// state, and the steps.
+    #[must_use]
+    pub fn controller_params(&self) -> ControllerParams {
+        let l = &self.learner;
+        ControllerParams {
+            network: self.network.clone(),
+            output_rate: l.output_rate,
+            delta1: l.delta1,
+            min_dv_norm2: l.min_dv_norm2,
+            initial_posture: l.initial_posture.clone(),
+            posture_noise: l.posture_noise,
+            matrix_std: l.matrix_std,
+            steps: self.steps,
+        }
+    }
+
+    /// Checks everything parsing cannot: the world (see [`World::new`]), the controller (see
+    /// [`ControllerParams::check`]), the task's own learner settings, the grasp strategy, the
+    /// evaluation and the figures.
+    ///
+    /// # Errors
+    /// The first problem, with its field path in the experiment file.
+    pub fn check(self) -> Result<Experiment, ConfigError> {
+        let world = World::new(&self.world)?;
+        // The controller's paths are its own; in the file its fields sit under `learner`,
+        // beside `network` and `steps`, and its input dimension is the task's.
+        let in_file = |e: ConfigError| {
+            if e.path == "input_dim" {
+                ConfigError::new("task", e.message)
+            } else if e.path == "steps" || e.path.starts_with("network") {
+                e
+            } else {
+                e.under("learner")
+            }
+        };
+        let params = self.controller_params();
+        let controller = match self.task {
+            Task::Wrist => Controller::Wrist(params.check().map_err(in_file)?),
+            Task::Gripper => Controller::Gripper(params.check().map_err(in_file)?),
+        };
+        let l = &self.learner;
+        if !(l.slide.is_finite() && l.slide >= 0.0) {
+            return Err(ConfigError::new("learner.slide", format!("{} must be finite and not negative", l.slide)));
+        }
+        if self.task == Task::Wrist && l.slide != 0.0 {
+            return Err(ConfigError::new(
+                "learner.slide",
+                "the arm without gripper has no axis to slide along",
+            ));
+        }
+        if let Training::Approach { gain } = l.training {
+            if self.task != Task::Gripper {
+                return Err(ConfigError::new("learner.training", "the approach needs the arm with gripper"));
+            }
+            if !(gain.is_finite() && gain > 0.0) {
+                return Err(ConfigError::new(
+                    "learner.training.gain",
+                    format!("{gain} must be finite and positive"),
+                ));
+            }
+        }
+        let grasp = match &self.grasp {
+            Some(_) if self.task != Task::Gripper => {
+                return Err(ConfigError::new("grasp", "grasps need the arm with gripper"));
+            }
+            Some(g) => Some(g.clone().check()?),
+            None => None,
+        };
+        let e = &self.evaluation;
+        if e.every == 0 {
+            return Err(ConfigError::new("evaluation.every", "must be at least 1"));
+        }
+        if e.cylinders == 0 {
+            return Err(ConfigError::new("evaluation.cylinders", "must be at least 1"));
+        }
+        if e.corrections == 0 {
+            return Err(ConfigError::new(
+                "evaluation.corrections",
+                "must be at least 1 (the error is measured after a corrective move)",
+            ));
+        }
+        if let Some(i) = self.figures.snapshots.iter().position(|&s| s > self.steps) {
+            return Err(ConfigError::new(
+                format!("figures.snapshots[{i}]"),
+                format!("step {} is after the last step {}", self.figures.snapshots[i], self.steps),
+            ));
+        }
+        let top = &self.network.levels[0].shape;
+        if self.figures.subnet.len() != top.len() {
+            return Err(ConfigError::new(
+                "figures.subnet",
+                format!(
+                    "{} coordinates for a top lattice of dimension {}",
+                    self.figures.subnet.len(),
+                    top.len()
+                ),
+            ));
+        }
+        if let Some(i) = self.figures.subnet.iter().zip(top).position(|(c, s)| c >= s) {
+            return Err(ConfigError::new(
+                format!("figures.subnet[{i}]"),
+                format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
+            ));
+        }
+        Ok(Experiment { config: self, world, controller, grasp })
+    }
+}

@@ -1,0 +1,190 @@
+//! The experiment file's schema: every number of the world, the network, the learner, the
+//! schedule, the evaluation and the figures, as plain serialisable types. Parsing is in
+//! `load.rs`, the one check in `check.rs`.
+
+use std::ops::Range;
+
+use grasp::{GraspConfig, WorldConfig};
+use local_linear_map::{LevelInit, LevelParams, NetworkParams};
+use nested_som::Schedule;
+use serde::{Deserialize, Serialize};
+
+/// Which arm learns, and so the signal and joint dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Task {
+    /// Chapter 11: the arm without gripper puts its wrist on the cylinder's centre. 4-D
+    /// signals (images of a point), 3 joints.
+    Wrist,
+    /// Chapter 12: the arm with gripper puts its gripper centre on the cylinder's centre and its
+    /// normal along the axis. 8-D signals, 5 joints.
+    Gripper,
+}
+
+impl Task {
+    /// Dimension of the signals.
+    #[must_use]
+    pub const fn input_dim(self) -> usize {
+        match self {
+            Self::Wrist => 4,
+            Self::Gripper => 8,
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub const fn joints(self) -> usize {
+        match self {
+            Self::Wrist => 3,
+            Self::Gripper => 5,
+        }
+    }
+
+    /// Whether postures have an orientation error (the arm with gripper).
+    #[must_use]
+    pub const fn has_orientation(self) -> bool {
+        matches!(self, Self::Gripper)
+    }
+}
+
+/// Which movements a training step makes and learns from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Training {
+    /// Section 12.5: gross move, one corrective move (12.9) on the controlled point, learning
+    /// by (12.10).
+    Reach,
+    /// Section 12.7: gross move with the slid-out point, then the first approach move
+    /// `dphi = gain A (u~ - v~'_i)` with `v~'_i` the signal of the gripper centre; learning by
+    /// (12.13) and the rank-one form of (12.15). The seed's `gain` is `gamma_1 = 0.5`.
+    Approach {
+        /// Step size of the first approach move.
+        gain: f64,
+    },
+}
+
+/// The output layer and the movements of a training step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerConfig {
+    /// Learning rate `eps'` of the outputs (12.11).
+    pub output_rate: Schedule,
+    /// `delta1` of (12.10).
+    pub delta1: f64,
+    /// The matrices are not learned when `|dv|^2` falls below this.
+    pub min_dv_norm2: f64,
+    /// Posture all outputs `phi` start near, one angle per joint.
+    pub initial_posture: Vec<f64>,
+    /// Standard deviation of the Gaussian noise added to each initial output angle.
+    pub posture_noise: f64,
+    /// Standard deviation of the initial matrices' entries (must be above 0: with `A = 0` the
+    /// first corrective move is zero and nothing is learned).
+    pub matrix_std: f64,
+    /// How far in front of the gripper centre the controlled point lies (0: reaching; the grasp
+    /// strategy slides it out). Gripper task only.
+    pub slide: f64,
+    /// Which movements a training step makes and learns from.
+    pub training: Training,
+}
+
+/// Testing with learning paused.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationConfig {
+    /// Test after every this many training steps (and before the first).
+    pub every: usize,
+    /// Number of test cylinders, drawn once.
+    pub cylinders: usize,
+    /// Seed of the test set.
+    pub seed: u64,
+    /// Corrective moves after the gross move in a test (1 in the paper).
+    pub corrections: usize,
+}
+
+/// What the figures show.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FiguresConfig {
+    /// Steps at which the network is drawn (the last step is always added).
+    pub snapshots: Vec<usize>,
+    /// Lattice coordinates, in the top level, of the node whose sub-lattice Fig. 12.6 shows.
+    pub subnet: Vec<usize>,
+}
+
+/// A whole experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Name, for reports.
+    pub name: String,
+    /// Seed of the network's initial state and of the training cylinders.
+    pub seed: u64,
+    /// Number of training steps (`t_max` of the schedules).
+    pub steps: usize,
+    /// Which arm learns.
+    pub task: Task,
+    /// Arm, cameras, workspace, cylinders.
+    pub world: WorldConfig,
+    /// The nested map.
+    pub network: NetworkParams,
+    /// Outputs and movements.
+    pub learner: LearnerConfig,
+    /// Tests.
+    pub evaluation: EvaluationConfig,
+    /// Figures.
+    pub figures: FiguresConfig,
+    /// The grasp strategy, tested after training (gripper task only); absent: no grasps.
+    #[serde(default)]
+    pub grasp: Option<GraspConfig>,
+}
+
+impl ExperimentConfig {
+    /// The chapter-12 experiment of the seed (section 12.6) in the design brief's world: a
+    /// 4x7x2 super-lattice of 3x3 sub-lattices, the seed's schedule, 10,000 steps, tests of
+    /// 1000 cylinders every 100 steps. `configs/chapter12.ron` holds the same numbers.
+    #[must_use]
+    pub fn chapter12() -> Self {
+        let exp = Schedule::exponential;
+        let level = |shape: Vec<usize>, input: Range<usize>, width: Schedule, init: LevelInit| LevelParams {
+            shape,
+            input,
+            rate: exp(1.0, 0.01),
+            width,
+            output_width: exp(1.0, 0.3),
+            init,
+        };
+        Self {
+            name: "chapter12".into(),
+            seed: 1,
+            steps: 10_000,
+            task: Task::Gripper,
+            world: WorldConfig::default(),
+            network: NetworkParams {
+                levels: vec![
+                    level(vec![4, 7, 2], 0..4, exp(1.5, 0.3), LevelInit::Samples),
+                    level(vec![3, 3], 4..8, exp(1.0, 0.1), LevelInit::Uniform { low: -1.0, high: 1.0 }),
+                ],
+                cutoff: 0.0,
+            },
+            learner: LearnerConfig {
+                output_rate: exp(0.8, 0.4),
+                delta1: 1.0,
+                min_dv_norm2: 1e-14,
+                initial_posture: vec![0.0, 0.6, -2.0, 1.2, 0.0],
+                posture_noise: 0.1,
+                matrix_std: 0.1,
+                slide: 0.0,
+                training: Training::Reach,
+            },
+            evaluation: EvaluationConfig { every: 100, cylinders: 1000, seed: 1_000_001, corrections: 1 },
+            figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
+            grasp: None,
+        }
+    }
+
+    /// Index in the top level of the node [`FiguresConfig::subnet`] names (row-major).
+    #[must_use]
+    pub fn subnet_index(&self) -> usize {
+        let shape = &self.network.levels[0].shape;
+        self.figures.subnet.iter().zip(shape).fold(0, |acc, (c, s)| acc * s + c)
+    }
+}

@@ -1,0 +1,168 @@
+//! Tests with learning paused (Fig. 12.7): the fixed test set, and the mean errors of a learner
+//! over it, after the gross move and after the corrections, with the per-level quantisation
+//! error. Spread over threads with results independent of their number.
+
+use grasp::{Cylinder, World, WorldPlant, measured_trial};
+use local_linear_map::Learner;
+use nalgebra::SVector;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+
+use crate::{EvaluationConfig, Experiment};
+
+/// The mean errors of one test over the fixed test set.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evaluation {
+    /// Training steps taken before the test.
+    pub step: usize,
+    /// Mean positioning error after the gross move and the corrections, in metres.
+    pub position_m: f64,
+    /// The same in per cent of the workspace length.
+    pub position_pct: f64,
+    /// Mean orientation error after the corrections, in degrees (`None` without gripper).
+    pub orientation_deg: Option<f64>,
+    /// Mean positioning error after the gross move alone, in metres.
+    pub gross_position_m: f64,
+    /// Mean orientation error after the gross move alone, in degrees.
+    pub gross_orientation_deg: Option<f64>,
+    /// Per level, the mean distance of the test signals to their winners' weights.
+    pub quantisation: Vec<f64>,
+    /// Test cylinders that could not be carried out (not seen), left out of the means.
+    pub failed: usize,
+}
+
+/// Draws the fixed test set of an experiment.
+#[must_use]
+pub fn test_set(experiment: &Experiment) -> Vec<Cylinder> {
+    let e = &experiment.config().evaluation;
+    let mut rng = ChaCha8Rng::seed_from_u64(e.seed);
+    (0..e.cylinders).map(|_| experiment.world().sample_cylinder(&mut rng)).collect()
+}
+
+/// One test trial's numbers, for summing in test-set order.
+#[derive(Clone, Copy)]
+struct TrialRecord {
+    position: f64,
+    gross_position: f64,
+    orientation: f64,
+    gross_orientation: f64,
+    quantisation: [f64; nested_som::MAX_DEPTH],
+}
+
+/// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the
+/// gross move and after the experiment's number of corrective moves, and the per-level
+/// quantisation error. Trials run on `pool` if given; each trial draws camera noise from its
+/// own stream (the test seed, the step and the trial's index), and the sums are taken in
+/// test-set order, so the result does not depend on the number of threads.
+pub fn evaluate<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    experiment: &Experiment,
+    tests: &[Cylinder],
+    pool: Option<&rayon::ThreadPool>,
+) -> Evaluation {
+    let c = experiment.config();
+    let has_orientation = c.task.has_orientation();
+    evaluate_with(learner, plant, experiment.world(), tests, None, &c.evaluation, has_orientation, pool)
+}
+
+/// The target signals of the test set for a plant that observes exactly (`None` for a
+/// cylinder the cameras cannot see), or `None` if it does not: exact cameras see a test
+/// cylinder the same way at every test, so each is observed once.
+pub(crate) fn exact_signals<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
+    plant: &P,
+    tests: &[Cylinder],
+) -> Option<Vec<Option<SVector<f64, IN>>>> {
+    plant.observes_exactly().then(|| {
+        let mut unused = ChaCha8Rng::seed_from_u64(0);
+        tests.iter().map(|c| plant.target_signal(c, &mut unused).ok()).collect()
+    })
+}
+
+/// As [`evaluate`], with the test cylinders' target signals observed beforehand (see
+/// [`exact_signals`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    world: &World,
+    tests: &[Cylinder],
+    signals: Option<&[Option<SVector<f64, IN>>]>,
+    evaluation: &EvaluationConfig,
+    has_orientation: bool,
+    pool: Option<&rayon::ThreadPool>,
+) -> Evaluation {
+    let depth = learner.som().depth();
+    let seed = evaluation.seed ^ (learner.step() as u64).rotate_left(32);
+    // Camera noise in tests comes from streams of its own (one per trial), so tests never disturb
+    // training and do not depend on the order trials run in. Exact cameras draw nothing: their
+    // trials share one generator.
+    let exact = signals.is_some();
+    let corrections = evaluation.corrections;
+    let one = |shared: &mut ChaCha8Rng, (i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
+        let mut own;
+        let rng = if exact {
+            shared
+        } else {
+            own = ChaCha8Rng::seed_from_u64(seed);
+            own.set_stream(i as u64);
+            &mut own
+        };
+        let u = match signals {
+            Some(signals) => signals[i]?,
+            None => plant.target_signal(cylinder, rng).ok()?,
+        };
+        let outcome = measured_trial(learner, plant, cylinder, &u, corrections, rng).ok()?;
+        let mut quantisation = [0.0; nested_som::MAX_DEPTH];
+        for (k, q) in quantisation.iter_mut().enumerate().take(depth) {
+            *q = learner.som().distance(k, outcome.trial.winner.node(k), outcome.trial.target.as_slice());
+        }
+        Some(TrialRecord {
+            position: outcome.error.position,
+            gross_position: outcome.gross_error.position,
+            orientation: outcome.error.orientation_deg.unwrap_or(0.0),
+            gross_orientation: outcome.gross_error.orientation_deg.unwrap_or(0.0),
+            quantisation,
+        })
+    };
+    let records: Vec<Option<TrialRecord>> = match pool {
+        Some(pool) => {
+            use rayon::prelude::*;
+            pool.install(|| {
+                tests.par_iter().enumerate().map_init(|| ChaCha8Rng::seed_from_u64(seed), one).collect()
+            })
+        }
+        None => {
+            let mut shared = ChaCha8Rng::seed_from_u64(seed);
+            tests.iter().enumerate().map(|t| one(&mut shared, t)).collect()
+        }
+    };
+    let mut quantisation = vec![0.0; depth];
+    let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
+    for r in &records {
+        let Some(r) = r else {
+            failed += 1;
+            continue;
+        };
+        n += 1;
+        pos += r.position;
+        gpos += r.gross_position;
+        ori += r.orientation;
+        gori += r.gross_orientation;
+        for (q, v) in quantisation.iter_mut().zip(&r.quantisation) {
+            *q += v;
+        }
+    }
+    let n_f = n as f64;
+    Evaluation {
+        step: learner.step(),
+        position_m: pos / n_f,
+        position_pct: 100.0 * pos / n_f / world.workspace().length(),
+        orientation_deg: has_orientation.then_some(ori / n_f),
+        gross_position_m: gpos / n_f,
+        gross_orientation_deg: has_orientation.then_some(gori / n_f),
+        quantisation: quantisation.into_iter().map(|q| q / n_f).collect(),
+        failed,
+    }
+}

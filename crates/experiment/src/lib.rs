@@ -1,0 +1,21 @@
+#![doc = include_str!("../README.md")]
+
+mod check;
+mod checkpoint;
+mod config;
+mod evaluate;
+mod load;
+mod run;
+mod train;
+
+pub use check::{Controller, Experiment};
+pub use checkpoint::{CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState};
+pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Task, Training};
+pub use evaluate::{Evaluation, evaluate, test_set};
+pub use load::LoadError;
+pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};
+pub use run::{
+    Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
+    run_with_options,
+};
+pub use train::MAX_UNSEEN_IN_A_ROW;

@@ -1,0 +1,95 @@
+//! Reading an experiment file: RON with unknown fields rejected, errors that name the file and
+//! the line and column (syntax, unknown fields, wrong types) or the field (the check).
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use local_linear_map::ConfigError;
+
+use crate::{Experiment, ExperimentConfig};
+
+/// An experiment file that cannot be used: it cannot be read, does not parse, or does not
+/// check. Displays as `path:line:col: message` (syntax, unknown fields, wrong types) or
+/// `path: field.path: message` (the check).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadError {
+    /// The file.
+    pub path: PathBuf,
+    /// Line and column (1-based) of a parse error.
+    pub position: Option<(usize, usize)>,
+    /// The field of a semantic error.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl LoadError {
+    /// A check's error for the file at `path`.
+    #[must_use]
+    pub fn checked(path: &Path, e: ConfigError) -> Self {
+        Self { path: path.to_owned(), position: None, field: Some(e.path), message: e.message }
+    }
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, ": {field}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+impl ExperimentConfig {
+    /// Parses an experiment from RON text, unchecked (`path` only names it in errors): for
+    /// callers that change it before [`ExperimentConfig::check`].
+    ///
+    /// # Errors
+    /// A [`LoadError`] with the line and column of the parse error.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LoadError> {
+        ron::from_str(text).map_err(|e| LoadError {
+            path: path.to_owned(),
+            position: Some((e.span.start.line, e.span.start.col)),
+            field: None,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Reads and parses an experiment file, unchecked.
+    ///
+    /// # Errors
+    /// If the file cannot be read, and as [`ExperimentConfig::parse`].
+    pub fn read(path: &Path) -> Result<Self, LoadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LoadError {
+            path: path.to_owned(),
+            position: None,
+            field: None,
+            message: e.to_string(),
+        })?;
+        Self::parse(&text, path)
+    }
+}
+
+impl Experiment {
+    /// Parses and checks an experiment from RON text (`path` only names it in errors).
+    ///
+    /// # Errors
+    /// A [`LoadError`] with the line and column of a parse error, or the field of a check's.
+    pub fn from_ron(text: &str, path: &Path) -> Result<Self, LoadError> {
+        ExperimentConfig::parse(text, path)?.check().map_err(|e| LoadError::checked(path, e))
+    }
+
+    /// Reads, parses and checks an experiment file.
+    ///
+    /// # Errors
+    /// As [`Experiment::from_ron`], and if the file cannot be read.
+    pub fn load(path: &Path) -> Result<Self, LoadError> {
+        ExperimentConfig::read(path)?.check().map_err(|e| LoadError::checked(path, e))
+    }
+}

@@ -1,0 +1,299 @@
+//! Running an experiment: what a run reports and how it is steered ([`RunOptions`], [`Event`],
+//! [`Control`]), and the dispatch to the task's plants, the training loop (`train.rs`) and the
+//! grasp tests.
+
+use std::fmt;
+
+use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats};
+use local_linear_map::{ConfigError, Learner, LearnerState};
+use nested_som::NestedSom;
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+
+use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
+use crate::train::{Trained, Training, train};
+use crate::{Controller, Evaluation, Experiment, test_set};
+
+/// The network at one step, for the figures.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Snapshot {
+    /// Training steps taken.
+    pub step: usize,
+    /// The nested map then.
+    pub som: NestedSom,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// The tests, in step order.
+    pub evaluations: Vec<Evaluation>,
+    /// The snapshots, in step order (the configured steps and the last).
+    pub snapshots: Vec<Snapshot>,
+    /// Training cylinders skipped because they could not be seen (not counted as steps).
+    pub skipped_steps: usize,
+    /// Grasp tests after training: the configured strategy, then the direct approach if asked.
+    pub grasps: Vec<GraspResult>,
+    /// The trained learner's state (network and outputs) at the end; `None` in the partial
+    /// reports of a stopped run.
+    pub learner: Option<LearnerState>,
+}
+
+/// The grasp tests of one strategy.
+#[derive(Clone, Debug)]
+pub struct GraspResult {
+    /// The statistics over the test set.
+    pub stats: GraspStats,
+    /// The first successful grasp of the test set, if any, with its cylinder.
+    pub success_example: Option<(Cylinder, GraspOutcome)>,
+    /// The first failed grasp of the test set, if any, with its cylinder.
+    pub failure_example: Option<(Cylinder, GraspOutcome)>,
+    /// Final reaching test of the network this strategy used.
+    pub network: Evaluation,
+}
+
+impl RunReport {
+    /// The last test.
+    ///
+    /// # Panics
+    /// Never for a report made by [`run`], which always tests at the end.
+    #[must_use]
+    pub fn last(&self) -> &Evaluation {
+        self.evaluations.last().expect("a run always has a final test")
+    }
+}
+
+/// Why a run could not be carried out to its end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunError {
+    /// A run option makes no sense (its name and what is wrong).
+    Options(ConfigError),
+    /// A checkpoint's learned state does not fit its config (field path in the checkpoint).
+    State(ConfigError),
+    /// The initial state could not be drawn (no training cylinder the cameras can see).
+    Init(String),
+    /// This many training cylinders in a row could not be carried out; the last reason.
+    Unseen {
+        /// How many in a row.
+        in_a_row: usize,
+        /// Why the last one failed.
+        last: String,
+    },
+    /// The thread pool for the tests could not be made.
+    ThreadPool(String),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Options(e) => write!(f, "{e}"),
+            Self::State(e) => write!(f, "checkpoint: {e}"),
+            Self::Init(e) => write!(f, "initial state: {e}"),
+            Self::Unseen { in_a_row, last } => {
+                write!(f, "{in_a_row} training cylinders in a row not carried out: {last}")
+            }
+            Self::ThreadPool(e) => write!(f, "thread pool: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// How to run an experiment (nothing here changes its results).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Threads for the tests (1: all on the calling thread). Results are the same for any
+    /// number.
+    pub threads: usize,
+    /// Offer a checkpoint ([`Event::Checkpoint`]) after every this many training steps.
+    pub checkpoint_every: Option<usize>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { threads: 1, checkpoint_every: None }
+    }
+}
+
+/// What a run reports as it goes.
+#[derive(Clone, Copy, Debug)]
+pub enum Event<'a> {
+    /// A training step finished: steps taken, steps in all. Answering [`Control::Stop`] stops
+    /// the run with a checkpoint.
+    Step(usize, usize),
+    /// A test finished.
+    Evaluated(&'a Evaluation),
+    /// A checkpoint, offered every [`RunOptions::checkpoint_every`] steps.
+    Checkpoint(&'a Checkpoint),
+}
+
+/// The observer's answer: go on, or stop at a checkpoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// Go on.
+    Continue,
+    /// Stop after this step; the run returns [`Outcome::Stopped`].
+    Stop,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    /// All steps and tests done.
+    Finished(RunReport),
+    /// Stopped by the observer: everything needed to go on.
+    Stopped(Box<Checkpoint>),
+}
+
+/// Runs an experiment: initial state from its seed, its steps of training, a test before the
+/// first step, after every `evaluation.every` steps and after the last; then, if configured,
+/// the grasp tests. `observer` is told of every finished step and every test. Deterministic
+/// for a given experiment.
+///
+/// # Errors
+/// If no training cylinder can be seen, or a thousand in a row cannot be carried out.
+pub fn run(experiment: &Experiment, observer: &mut dyn FnMut(Event<'_>)) -> Result<RunReport, RunError> {
+    let mut go_on = |e: Event<'_>| {
+        observer(e);
+        Control::Continue
+    };
+    match run_with_options(experiment, &RunOptions::default(), &mut go_on)? {
+        Outcome::Finished(report) => Ok(report),
+        Outcome::Stopped(_) => unreachable!("the observer never stops the run"),
+    }
+}
+
+/// As [`run`], with options and an observer that may stop the run.
+///
+/// # Errors
+/// As [`run`], for options of zero, and if the thread pool cannot be made.
+pub fn run_with_options(
+    experiment: &Experiment,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, RunError> {
+    drive(experiment, None, options, observer)
+}
+
+/// Continues a run from a checked checkpoint; the result is the same as if it had never
+/// stopped.
+///
+/// # Errors
+/// If the learned state does not fit the config ([`RunError::State`]), and as
+/// [`run_with_options`].
+pub fn resume(
+    checkpoint: CheckedCheckpoint,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, RunError> {
+    let CheckedCheckpoint { experiment, checkpoint } = checkpoint;
+    drive(&experiment, Some(checkpoint), options, observer)
+}
+
+fn drive(
+    experiment: &Experiment,
+    from: Option<Checkpoint>,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, RunError> {
+    if options.threads == 0 {
+        return Err(RunError::Options(ConfigError::new("threads", "must be at least 1")));
+    }
+    if options.checkpoint_every == Some(0) {
+        return Err(RunError::Options(ConfigError::new("checkpoint_every", "must be at least 1")));
+    }
+    let pool = if options.threads > 1 {
+        Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(options.threads)
+                .build()
+                .map_err(|e| RunError::ThreadPool(e.to_string()))?,
+        )
+    } else {
+        None
+    };
+    let config = experiment.config();
+    let world = experiment.world();
+    let mut snapshots: Vec<usize> = config.figures.snapshots.clone();
+    snapshots.push(config.steps);
+    snapshots.sort_unstable();
+    snapshots.dedup();
+    let every = options.checkpoint_every;
+    match experiment.controller() {
+        Controller::Gripper(controller) => {
+            let plant = |slide| GripperPlant {
+                arm: world.arm(),
+                rig: world.rig(),
+                cylinder_length: world.cylinder().length,
+                slide,
+            };
+            let (slid, centre) = (plant(config.learner.slide), plant(0.0));
+            let setup = Training { experiment, controller, plant: &slid, pool: pool.as_ref(), snapshots };
+            let trained = match config.learner.training {
+                crate::Training::Reach => {
+                    train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&slid, c, rng))?
+                }
+                crate::Training::Approach { gain } => train(&setup, from, every, observer, &mut |l, c, rng| {
+                    l.train_step_approach(&slid, &centre, gain, c, rng)
+                })?,
+            };
+            let (mut report, learner) = match trained {
+                Trained::Finished(report, learner) => (report, learner),
+                Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
+            };
+            if let Some(strategy) = experiment.grasp() {
+                let tests = test_set(experiment);
+                let result = |learner: &Learner<8, 5>, approach, network: Evaluation| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
+                    let (stats, outcomes) =
+                        grasp_stats(learner, &centre, world, strategy, approach, &tests, &mut rng);
+                    let example = |want: bool| {
+                        tests.iter().zip(&outcomes).find_map(|(c, o)| {
+                            o.as_ref().filter(|o| o.success == want).map(|o| (*c, o.clone()))
+                        })
+                    };
+                    GraspResult {
+                        stats,
+                        success_example: example(true),
+                        failure_example: example(false),
+                        network,
+                    }
+                };
+                report.grasps.push(result(&learner, Approach::SlidOut, report.last().clone()));
+                if strategy.config().compare_direct {
+                    // The comparison network learns the gripper centre itself by reaching, with
+                    // the same controller; it trains to the end and is not checkpointed (it takes
+                    // as long as the main run and is deterministic).
+                    let direct = Training {
+                        experiment,
+                        controller,
+                        plant: &centre,
+                        pool: pool.as_ref(),
+                        snapshots: vec![config.steps],
+                    };
+                    let done = train(&direct, None, None, &mut |_| Control::Continue, &mut |l, c, rng| {
+                        l.train_step(&centre, c, rng)
+                    })?;
+                    let Trained::Finished(direct_report, direct_learner) = done else {
+                        unreachable!("the comparison run is never stopped")
+                    };
+                    report.grasps.push(result(
+                        &direct_learner,
+                        Approach::Direct,
+                        direct_report.last().clone(),
+                    ));
+                }
+            }
+            Ok(Outcome::Finished(report))
+        }
+        Controller::Wrist(controller) => {
+            let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
+            let setup = Training { experiment, controller, plant: &plant, pool: pool.as_ref(), snapshots };
+            match train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&plant, c, rng))? {
+                Trained::Finished(report, _) => Ok(Outcome::Finished(report)),
+                Trained::Stopped(cp) => Ok(Outcome::Stopped(cp)),
+            }
+        }
+    }
+}

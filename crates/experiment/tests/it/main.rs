@@ -1,0 +1,22 @@
+//! Integration tests of the experiment crate: short learning runs with asserted error bounds,
+//! the grasp strategy, checkpoints and resuming, the one config check, no allocation in the
+//! hot path.
+
+#[allow(unsafe_code)] // the counting allocator of the no-allocation test
+mod allocation;
+mod grasping;
+mod reaching;
+mod reliability;
+
+use experiment::{Experiment, ExperimentConfig};
+
+/// An experiment file of `configs/`.
+pub fn config(name: &str) -> ExperimentConfig {
+    let path = format!("{}/../../configs/{name}.ron", env!("CARGO_MANIFEST_DIR"));
+    ron::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// `config`, checked.
+pub fn checked(config: &ExperimentConfig) -> Experiment {
+    config.clone().check().unwrap_or_else(|e| panic!("{e}"))
+}

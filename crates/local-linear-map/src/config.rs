@@ -1,0 +1,238 @@
+//! The controller's own config: the network, its schedules, the learning rule and the initial
+//! state. [`ControllerParams`] is the plain, serialisable form; [`ControllerParams::check`]
+//! turns it into a [`ControllerConfig`], the only form a [`crate::Learner`] takes, so nothing
+//! downstream validates again.
+
+use std::ops::Range;
+
+use nalgebra::SVector;
+use nested_som::{HierarchySpec, LevelSpec, Schedule};
+use serde::{Deserialize, Serialize};
+
+use crate::{ConfigError, LearningRule};
+
+/// How a level's weights start.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum LevelInit {
+    /// Each node at the level's slice of the signal of a random target (for the position
+    /// levels of the arm: the images of a random workspace point).
+    Samples,
+    /// Each component uniform in `[low, high)`.
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+}
+
+/// One level of the network: its lattice, the slice of the signal it sees, its schedules and
+/// how its weights start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelParams {
+    /// Lattice shape.
+    pub shape: Vec<usize>,
+    /// Slice of the signal the level sees.
+    pub input: Range<usize>,
+    /// Learning rate of the weights.
+    pub rate: Schedule,
+    /// Neighbourhood width for the weights.
+    pub width: Schedule,
+    /// Neighbourhood width for the outputs.
+    pub output_width: Schedule,
+    /// Initial weights.
+    pub init: LevelInit,
+}
+
+/// The network: levels top first, and the neighbourhood cut-off (0: exact).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkParams {
+    /// Levels, top (coarsest) first.
+    pub levels: Vec<LevelParams>,
+    /// Neighbourhood weights below this are skipped; 0 is exact.
+    pub cutoff: f64,
+}
+
+impl NetworkParams {
+    /// The nested map's description for signals of dimension `input_dim`.
+    #[must_use]
+    pub fn hierarchy(&self, input_dim: usize) -> HierarchySpec {
+        HierarchySpec {
+            input_dim,
+            levels: self
+                .levels
+                .iter()
+                .map(|l| LevelSpec {
+                    shape: l.shape.clone(),
+                    input: l.input.clone(),
+                    rate: l.rate,
+                    width: l.width,
+                    output_width: l.output_width,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Everything a learner needs, unchecked: the network, the output rate `eps'` of (12.11), the
+/// rule of (12.10), the initial outputs and matrices, and the number of training steps over
+/// which the schedules run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerParams {
+    /// The nested map.
+    pub network: NetworkParams,
+    /// Learning rate `eps'` of the outputs (12.11).
+    pub output_rate: Schedule,
+    /// `delta1` of (12.10); the optimal value is 1.
+    pub delta1: f64,
+    /// The matrices are not learned when `|dv|^2` falls below this.
+    pub min_dv_norm2: f64,
+    /// Posture all outputs `phi` start near, one value per joint.
+    pub initial_posture: Vec<f64>,
+    /// Standard deviation of the Gaussian noise added to each initial output.
+    pub posture_noise: f64,
+    /// Standard deviation of the initial matrices' entries (above 0: with `A = 0` the first
+    /// corrective move is zero and nothing is learned).
+    pub matrix_std: f64,
+    /// Number of training steps, `t_max` of every schedule.
+    pub steps: usize,
+}
+
+/// A checked [`ControllerParams`] for signals of dimension `IN` and `OUT` joints. Made only by
+/// [`ControllerParams::check`]; fields private, so an invalid one cannot exist.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig<const IN: usize, const OUT: usize> {
+    params: ControllerParams,
+    hierarchy: HierarchySpec,
+    initial_posture: SVector<f64, OUT>,
+}
+
+fn finite_non_negative(path: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(path, format!("{v} must be finite and not negative")))
+    }
+}
+
+impl ControllerParams {
+    /// Checks everything, for signals of dimension `IN` and `OUT` joints: steps, the network
+    /// (shapes, slices within `IN`, schedules, initial bounds, cut-off), the output rate, the
+    /// rule and the initial state.
+    ///
+    /// # Errors
+    /// The first problem, with its field path in these params (`network.levels[1].shape[0]`,
+    /// `initial_posture`); a level that reads past `IN` names `input_dim`.
+    pub fn check<const IN: usize, const OUT: usize>(self) -> Result<ControllerConfig<IN, OUT>, ConfigError> {
+        if self.steps == 0 {
+            return Err(ConfigError::new("steps", "must be at least 1"));
+        }
+        let hierarchy = self.network.hierarchy(IN);
+        hierarchy.validate().map_err(|e| {
+            let e = ConfigError::from(e);
+            if e.path == "input_dim" { e } else { e.under("network") }
+        })?;
+        for (k, level) in self.network.levels.iter().enumerate() {
+            if let LevelInit::Uniform { low, high } = level.init
+                && !(low.is_finite() && high.is_finite() && low <= high)
+            {
+                return Err(ConfigError::new(
+                    format!("network.levels[{k}].init"),
+                    format!("uniform bounds {low}..{high} must be finite with low <= high"),
+                ));
+            }
+        }
+        let c = self.network.cutoff;
+        if !(c.is_finite() && (0.0..1.0).contains(&c)) {
+            return Err(ConfigError::new("network.cutoff", format!("{c} must be in [0, 1)")));
+        }
+        self.output_rate.validate("output_rate")?;
+        if !(self.delta1.is_finite() && self.delta1 > 0.0) {
+            return Err(ConfigError::new("delta1", format!("{} must be finite and positive", self.delta1)));
+        }
+        finite_non_negative("min_dv_norm2", self.min_dv_norm2)?;
+        if self.initial_posture.len() != OUT {
+            return Err(ConfigError::new(
+                "initial_posture",
+                format!("{} angles for an arm of {OUT} joints", self.initial_posture.len()),
+            ));
+        }
+        if let Some(i) = self.initial_posture.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError::new(format!("initial_posture[{i}]"), "not finite"));
+        }
+        finite_non_negative("posture_noise", self.posture_noise)?;
+        if !(self.matrix_std.is_finite() && self.matrix_std > 0.0) {
+            return Err(ConfigError::new(
+                "matrix_std",
+                format!("{} must be finite and positive: with A = 0 nothing is learned", self.matrix_std),
+            ));
+        }
+        let initial_posture = SVector::<f64, OUT>::from_column_slice(&self.initial_posture);
+        Ok(ControllerConfig { params: self, hierarchy, initial_posture })
+    }
+}
+
+impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
+    /// The params it was made from.
+    #[must_use]
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// The nested map's description (input dimension `IN`).
+    #[must_use]
+    pub fn hierarchy(&self) -> &HierarchySpec {
+        &self.hierarchy
+    }
+
+    /// How each level's weights start, top first.
+    pub fn level_inits(&self) -> impl Iterator<Item = LevelInit> + '_ {
+        self.params.network.levels.iter().map(|l| l.init)
+    }
+
+    /// The neighbourhood cut-off, in `[0, 1)`.
+    #[must_use]
+    pub fn cutoff(&self) -> f64 {
+        self.params.network.cutoff
+    }
+
+    /// The output rate `eps'` of (12.11).
+    #[must_use]
+    pub fn output_rate(&self) -> Schedule {
+        self.params.output_rate
+    }
+
+    /// The rule of (12.10).
+    #[must_use]
+    pub fn rule(&self) -> LearningRule {
+        LearningRule { delta1: self.params.delta1, min_dv_norm2: self.params.min_dv_norm2 }
+    }
+
+    /// The posture all outputs start near.
+    #[must_use]
+    pub fn initial_posture(&self) -> &SVector<f64, OUT> {
+        &self.initial_posture
+    }
+
+    /// Standard deviation of the noise on the initial outputs.
+    #[must_use]
+    pub fn posture_noise(&self) -> f64 {
+        self.params.posture_noise
+    }
+
+    /// Standard deviation of the initial matrices' entries (above 0).
+    #[must_use]
+    pub fn matrix_std(&self) -> f64 {
+        self.params.matrix_std
+    }
+
+    /// Training steps, `t_max` of the schedules (at least 1).
+    #[must_use]
+    pub fn steps(&self) -> usize {
+        self.params.steps
+    }
+}

@@ -1,0 +1,368 @@
+//! The learner and **the learning step**: a nested Kohonen map whose leaves carry local linear
+//! maps, trained from the plant's own gross and corrective moves (section 12.5), and the trial
+//! (gross move and corrections, no learning).
+
+use nalgebra::{SMatrix, SVector};
+use nested_som::{Neighbourhood, NestedSom, Schedule, Winner};
+use rand::{Rng, RngExt};
+
+use crate::{
+    ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps, Plant,
+    TrialError,
+};
+
+/// How many targets in a row a level initialised from samples draws before it gives up.
+pub const INIT_DRAWS: usize = 1000;
+
+/// `v` if every component is finite.
+fn finite<const N: usize, E>(v: SVector<f64, N>) -> Result<SVector<f64, N>, TrialError<E>> {
+    if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(TrialError::NotFinite) }
+}
+
+/// The signal of the end effector in posture `joints`, checked finite.
+fn observe_effector<const IN: usize, const OUT: usize, P: Plant<IN, OUT>, R: Rng + ?Sized>(
+    plant: &P,
+    joints: &SVector<f64, OUT>,
+    rng: &mut R,
+) -> Result<SVector<f64, IN>, TrialError<P::Error>> {
+    finite(plant.effector_signal(joints, rng).map_err(TrialError::EffectorUnseen)?)
+}
+
+/// A standard normal number (Box-Muller, one of the pair), for the initial state.
+fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// A target's signal, the winner, the gross move and the effector's signal after it.
+struct GrossObserved<const IN: usize, const OUT: usize> {
+    u: SVector<f64, IN>,
+    leaf: usize,
+    winner: Winner,
+    phi_i: SVector<f64, OUT>,
+    v_i: SVector<f64, IN>,
+}
+
+/// A trial without learning: the gross move (12.8) and the corrective moves (12.9) made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trial<const IN: usize, const OUT: usize> {
+    /// The target signal.
+    pub target: SVector<f64, IN>,
+    /// The winner of the map.
+    pub winner: Winner,
+    /// The winning leaf.
+    pub leaf: usize,
+    /// Joint angles after the gross move.
+    pub gross: SVector<f64, OUT>,
+    /// Joint angles after the last corrective move.
+    pub last: SVector<f64, OUT>,
+}
+
+/// A nested Kohonen map with local linear maps on its leaves: `IN` the signal dimension, `OUT`
+/// the number of joints. It learns from any [`Plant`] of those dimensions and knows nothing
+/// of what the plant is.
+#[derive(Clone, Debug)]
+pub struct Learner<const IN: usize, const OUT: usize> {
+    som: NestedSom,
+    maps: LocalLinearMaps<IN, OUT>,
+    /// Scratch of the adaptation step, allocated once.
+    nb: Neighbourhood,
+    rule: LearningRule,
+    output_rate: Schedule,
+    /// Training steps taken.
+    step: usize,
+    /// `t_max` of the schedules (at least 1).
+    steps_total: usize,
+}
+
+impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
+    /// A learner in its initial state, drawn from `rng`: each level's weights as its
+    /// [`LevelInit`] says (`Samples`: the signal of a target from `sample_target`, drawn
+    /// again while the plant cannot sense it), outputs at the initial posture plus Gaussian
+    /// noise, matrices with Gaussian entries.
+    ///
+    /// # Errors
+    /// If a level is initialised from samples and [`INIT_DRAWS`] targets in a row cannot be
+    /// sensed.
+    pub fn new<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        config: &ControllerConfig<IN, OUT>,
+        plant: &P,
+        mut sample_target: impl FnMut(&mut R) -> P::Target,
+        rng: &mut R,
+    ) -> Result<Self, InitError<P::Error>> {
+        let mut som = NestedSom::new(config.hierarchy()).expect("a checked config holds a valid hierarchy");
+        som.set_cutoff(config.cutoff()).expect("a checked config holds a valid cut-off");
+        for (k, init) in config.level_inits().enumerate() {
+            match init {
+                LevelInit::Uniform { low, high } => som.init_level_uniform(k, low, high, rng),
+                LevelInit::Samples => {
+                    let mut failure = None;
+                    som.init_level_with(k, rng, |rng, out| {
+                        if failure.is_some() {
+                            return;
+                        }
+                        let mut last = None;
+                        for _ in 0..INIT_DRAWS {
+                            match plant.target_signal(&sample_target(rng), rng) {
+                                Ok(s) => {
+                                    out.copy_from_slice(s.as_slice());
+                                    return;
+                                }
+                                Err(e) => last = Some(e),
+                            }
+                        }
+                        failure = last;
+                    });
+                    if let Some(last) = failure {
+                        return Err(InitError::NoSensedTarget { level: k, last });
+                    }
+                }
+            }
+        }
+        let posture = *config.initial_posture();
+        let (noise, std) = (config.posture_noise(), config.matrix_std());
+        let maps = LocalLinearMaps::new(som.leaf_count(), |_| {
+            let phi = posture + SVector::<f64, OUT>::from_fn(|_, _| noise * standard_normal(rng));
+            let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * standard_normal(rng));
+            (phi, a)
+        });
+        Ok(Self::assemble(config, som, maps, 0))
+    }
+
+    fn assemble(
+        config: &ControllerConfig<IN, OUT>,
+        som: NestedSom,
+        maps: LocalLinearMaps<IN, OUT>,
+        step: usize,
+    ) -> Self {
+        let nb = som.neighbourhood();
+        Self {
+            som,
+            maps,
+            nb,
+            rule: config.rule(),
+            output_rate: config.output_rate(),
+            step,
+            steps_total: config.steps(),
+        }
+    }
+
+    /// The learned state, for a checkpoint or a saved result.
+    #[must_use]
+    pub fn state(&self) -> LearnerState {
+        LearnerState {
+            som: self.som.clone(),
+            phi: self.maps.outputs().iter().flat_map(|p| p.iter().copied()).collect(),
+            matrices: self.maps.matrices().iter().flat_map(|m| m.iter().copied()).collect(),
+            step: self.step,
+        }
+    }
+
+    /// A learner of `config` in the learned state `state` (see [`Learner::state`]).
+    ///
+    /// # Errors
+    /// If the state does not fit the config (another network, wrong array lengths, values
+    /// that are not finite, a step past the config's steps), with the field path in the state.
+    pub fn from_state(config: &ControllerConfig<IN, OUT>, state: LearnerState) -> Result<Self, ConfigError> {
+        let som = state.som;
+        if som.spec() != *config.hierarchy() {
+            return Err(ConfigError::new("som", "the saved network is not the config's network"));
+        }
+        if som.cutoff() != config.cutoff() {
+            return Err(ConfigError::new(
+                "som.cutoff",
+                format!("{} is not the config's cut-off {}", som.cutoff(), config.cutoff()),
+            ));
+        }
+        let leaves = som.leaf_count();
+        if state.phi.len() != leaves * OUT || state.matrices.len() != leaves * OUT * IN {
+            return Err(ConfigError::new(
+                "",
+                format!(
+                    "{} outputs and {} matrix entries for {leaves} leaves of {OUT} joints and {IN} inputs",
+                    state.phi.len(),
+                    state.matrices.len()
+                ),
+            ));
+        }
+        if state.step > config.steps() {
+            return Err(ConfigError::new(
+                "step",
+                format!("{} is past the run's {} steps", state.step, config.steps()),
+            ));
+        }
+        let phi = state.phi.chunks_exact(OUT).map(SVector::<f64, OUT>::from_column_slice).collect();
+        let a =
+            state.matrices.chunks_exact(OUT * IN).map(SMatrix::<f64, OUT, IN>::from_column_slice).collect();
+        let maps = LocalLinearMaps::from_parts(phi, a).map_err(|e| ConfigError::new("", e.message))?;
+        Ok(Self::assemble(config, som, maps, state.step))
+    }
+
+    /// The nested map.
+    #[must_use]
+    pub fn som(&self) -> &NestedSom {
+        &self.som
+    }
+
+    /// The local linear maps.
+    #[must_use]
+    pub fn maps(&self) -> &LocalLinearMaps<IN, OUT> {
+        &self.maps
+    }
+
+    /// Training steps taken so far.
+    #[must_use]
+    pub fn step(&self) -> usize {
+        self.step
+    }
+
+    /// `t_max` of the schedules.
+    #[must_use]
+    pub fn steps_total(&self) -> usize {
+        self.steps_total
+    }
+
+    /// `t / t_max` of the next step.
+    #[must_use]
+    pub fn progress(&self) -> f64 {
+        self.step as f64 / self.steps_total as f64
+    }
+
+    /// Winner and gross move for the target signal `u`.
+    fn gross_move(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>, Winner) {
+        let winner = self.som.winner(u.as_slice());
+        let leaf = winner.leaf();
+        let mut prototype = SVector::<f64, IN>::zeros();
+        self.som.prototype_into(leaf, prototype.as_mut_slice());
+        (leaf, self.maps.gross_move(leaf, u, &prototype), winner)
+    }
+
+    /// Winner and gross move (12.8) for the target signal `u`: the leaf and the joint angles.
+    #[must_use]
+    pub fn gross(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>) {
+        let (leaf, phi, _) = self.gross_move(u);
+        (leaf, phi)
+    }
+
+    /// One training step on `target` (section 12.5): sense it, find the winner, make the gross
+    /// move (12.8) and one corrective move (12.9), sense both, estimate `phi*`, `A*` (12.10)
+    /// and adapt the map (12.4)-(12.6) and the outputs (12.11). Returns the winning leaf. Does
+    /// not allocate.
+    ///
+    /// # Errors
+    /// If the plant cannot sense the target or its effector, or a signal is not finite;
+    /// nothing is learned then.
+    pub fn train_step<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &mut self,
+        plant: &P,
+        target: &P::Target,
+        rng: &mut R,
+    ) -> Result<usize, TrialError<P::Error>> {
+        let g = self.gross_observed(plant, target, rng)?;
+        let dphi = self.maps.correction(g.leaf, &g.u, &g.v_i, 1.0);
+        let v_f = observe_effector(plant, &(g.phi_i + dphi), rng)?;
+        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
+        Ok(g.leaf)
+    }
+
+    /// One training step that learns a point other than the one it steers (the grasp strategy
+    /// of section 12.7): the gross move (12.8) puts `slid`'s effector (the learned point) on
+    /// the target; the move `dphi = gain A (u~ - v~')` (12.12) then steers `centre`'s effector
+    /// towards it. Learning by (12.13), `phi* = phi + delta1 A (u~ - v~_i)` with `v~_i` the
+    /// learned point's signal after the gross move, and by the rank-one form of (12.15),
+    /// `A* = A + (dphi - A dv) dv^T / |dv|^2` with `dv` the change of the learned point's
+    /// signal over the move. Does not allocate.
+    ///
+    /// # Errors
+    /// As [`Learner::train_step`].
+    pub fn train_step_approach<P, Q, R>(
+        &mut self,
+        slid: &P,
+        centre: &Q,
+        gain: f64,
+        target: &P::Target,
+        rng: &mut R,
+    ) -> Result<usize, TrialError<P::Error>>
+    where
+        P: Plant<IN, OUT>,
+        Q: Plant<IN, OUT, Error = P::Error>,
+        R: Rng + ?Sized,
+    {
+        let g = self.gross_observed(slid, target, rng)?;
+        let v_centre = observe_effector(centre, &g.phi_i, rng)?;
+        let dphi = self.maps.correction(g.leaf, &g.u, &v_centre, gain);
+        let v_f = observe_effector(slid, &(g.phi_i + dphi), rng)?;
+        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
+        Ok(g.leaf)
+    }
+
+    /// The first half of a training step: sense the target (`u~`), find the winner, make the
+    /// gross move (12.8) and sense the effector after it (`v~_i`), every signal checked finite.
+    fn gross_observed<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        target: &P::Target,
+        rng: &mut R,
+    ) -> Result<GrossObserved<IN, OUT>, TrialError<P::Error>> {
+        let u = finite(plant.target_signal(target, rng).map_err(TrialError::TargetUnseen)?)?;
+        let (leaf, phi_i, winner) = self.gross_move(&u);
+        let phi_i = finite(phi_i)?;
+        let v_i = observe_effector(plant, &phi_i, rng)?;
+        Ok(GrossObserved { u, leaf, winner, phi_i, v_i })
+    }
+
+    /// The estimate (12.10) and the adaptation of map (12.4)-(12.6) and outputs (12.11).
+    fn learn(
+        &mut self,
+        winner: &Winner,
+        u: &SVector<f64, IN>,
+        v_i: &SVector<f64, IN>,
+        dphi: &SVector<f64, OUT>,
+        dv: &SVector<f64, IN>,
+    ) {
+        let estimate = self.maps.estimate(winner.leaf(), u, v_i, dphi, dv, &self.rule);
+        let progress = self.progress();
+        self.som.prepare(winner, progress, &mut self.nb);
+        self.som.adapt(u.as_slice(), &self.nb);
+        self.maps.adapt(&estimate, self.nb.outputs(), self.output_rate.value(progress));
+        self.step += 1;
+    }
+
+    /// A trial without learning on `target`: the gross move and `corrections` corrective moves.
+    ///
+    /// # Errors
+    /// If the plant cannot sense the target or its effector, or a signal is not finite.
+    pub fn trial<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        target: &P::Target,
+        corrections: usize,
+        rng: &mut R,
+    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
+        let u = plant.target_signal(target, rng).map_err(TrialError::TargetUnseen)?;
+        self.trial_from(plant, &u, corrections, rng)
+    }
+
+    /// As [`Learner::trial`], with the target's signal `u` already sensed (noise-free sensors
+    /// give the same signal every time, so a test set can be sensed once).
+    ///
+    /// # Errors
+    /// If the plant cannot sense its effector, or a signal is not finite.
+    pub fn trial_from<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        u: &SVector<f64, IN>,
+        corrections: usize,
+        rng: &mut R,
+    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
+        let u = finite(*u)?;
+        let (leaf, gross, winner) = self.gross_move(&u);
+        let mut phi = gross;
+        for _ in 0..corrections {
+            let v = observe_effector(plant, &phi, rng)?;
+            phi += self.maps.correction(leaf, &u, &v, 1.0);
+        }
+        Ok(Trial { target: u, winner, leaf, gross, last: phi })
+    }
+}

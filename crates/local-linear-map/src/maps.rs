@@ -1,0 +1,227 @@
+//! The local linear maps themselves: one output and one matrix per leaf, the gross move
+//! (12.8), the corrective move (12.9), the estimate (12.10) and its propagation (12.11).
+
+use nalgebra::{SMatrix, SVector};
+use nested_som::NodeWeights;
+use serde::{Deserialize, Serialize};
+
+/// One output vector and one Jacobian-like matrix per leaf of a map.
+///
+/// Leaf `i` stores `phi_i` (an `OUT`-vector, the output at the leaf's prototype) and `A_i` (an
+/// `OUT x IN` matrix that interpolates linearly around the prototype), in two contiguous
+/// arrays indexed by the leaf indices of [`nested_som::NestedSom`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LocalLinearMaps<const IN: usize, const OUT: usize> {
+    /// Per-leaf outputs; the same length as `a`.
+    phi: Vec<SVector<f64, OUT>>,
+    /// Per-leaf matrices; the same length as `phi`.
+    a: Vec<SMatrix<f64, OUT, IN>>,
+}
+
+/// The improved estimates `phi*`, `A*` of the winning leaf's output (eq. 12.10); `a` is `None`
+/// when the observed change was too small to divide by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate<const IN: usize, const OUT: usize> {
+    /// `phi*`.
+    pub phi: SVector<f64, OUT>,
+    /// `A*`, or `None` if the matrix is not to be learned this step.
+    pub a: Option<SMatrix<f64, OUT, IN>>,
+}
+
+/// Settings of the estimate (12.10): `delta1` and the guard on `|dv|`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearningRule {
+    /// Step width `delta1` of the output estimate; the optimal value is 1.
+    pub delta1: f64,
+    /// The matrix is not learned when `|dv|^2` is below this (`delta2 = 1/|dv|^2` would blow up).
+    pub min_dv_norm2: f64,
+}
+
+impl Default for LearningRule {
+    fn default() -> Self {
+        Self { delta1: 1.0, min_dv_norm2: 1e-14 }
+    }
+}
+
+/// A problem with the parts of a [`LocalLinearMaps`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PartsError {
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for PartsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for PartsError {}
+
+impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
+    /// `leaves` maps, leaf `i` initialised to `init(i)`.
+    pub fn new(
+        leaves: usize,
+        mut init: impl FnMut(usize) -> (SVector<f64, OUT>, SMatrix<f64, OUT, IN>),
+    ) -> Self {
+        let (phi, a) = (0..leaves).map(&mut init).unzip();
+        Self { phi, a }
+    }
+
+    /// Maps from their per-leaf parts.
+    ///
+    /// # Errors
+    /// If the arrays differ in length or hold a value that is not finite.
+    pub fn from_parts(
+        phi: Vec<SVector<f64, OUT>>,
+        a: Vec<SMatrix<f64, OUT, IN>>,
+    ) -> Result<Self, PartsError> {
+        if phi.len() != a.len() {
+            return Err(PartsError { message: format!("{} outputs but {} matrices", phi.len(), a.len()) });
+        }
+        if let Some(i) = phi.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+            return Err(PartsError { message: format!("output of leaf {i} is not finite") });
+        }
+        if let Some(i) = a.iter().position(|m| !m.iter().all(|v| v.is_finite())) {
+            return Err(PartsError { message: format!("matrix of leaf {i} is not finite") });
+        }
+        Ok(Self { phi, a })
+    }
+
+    /// Number of leaves.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.phi.len()
+    }
+
+    /// Whether there are no leaves.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.phi.is_empty()
+    }
+
+    /// Output `phi` of `leaf`.
+    #[must_use]
+    pub fn phi(&self, leaf: usize) -> &SVector<f64, OUT> {
+        &self.phi[leaf]
+    }
+
+    /// Matrix `A` of `leaf`.
+    #[must_use]
+    pub fn matrix(&self, leaf: usize) -> &SMatrix<f64, OUT, IN> {
+        &self.a[leaf]
+    }
+
+    /// All outputs, leaf order.
+    #[must_use]
+    pub fn outputs(&self) -> &[SVector<f64, OUT>] {
+        &self.phi
+    }
+
+    /// All matrices, leaf order.
+    #[must_use]
+    pub fn matrices(&self) -> &[SMatrix<f64, OUT, IN>] {
+        &self.a
+    }
+
+    /// The gross move (12.8): `phi_i = phi + A (target - prototype)`, with `prototype` the
+    /// leaf's position `w~` in input space.
+    #[must_use]
+    pub fn gross_move(
+        &self,
+        leaf: usize,
+        target: &SVector<f64, IN>,
+        prototype: &SVector<f64, IN>,
+    ) -> SVector<f64, OUT> {
+        self.phi[leaf] + self.a[leaf] * (target - prototype)
+    }
+
+    /// The corrective move (12.9), `dphi = gain A (target - observed)`; the seed's (12.9) has
+    /// `gain = 1`, the grasp strategy's (12.12) `gain = gamma`. Repeatable any number of times.
+    #[must_use]
+    pub fn correction(
+        &self,
+        leaf: usize,
+        target: &SVector<f64, IN>,
+        observed: &SVector<f64, IN>,
+        gain: f64,
+    ) -> SVector<f64, OUT> {
+        gain * (self.a[leaf] * (target - observed))
+    }
+
+    /// The improved estimates (12.10), in the rank-one form:
+    /// `phi* = phi + delta1 A (target - v_i)` and `A* = A + (dphi - A dv) dv^T / |dv|^2`, with
+    /// `v_i` the signal observed after the gross move, `dphi` the corrective move made and `dv`
+    /// the change of signal it caused. `A*` is `None` when `|dv|^2 < min_dv_norm2` or the
+    /// result is not finite.
+    #[must_use]
+    pub fn estimate(
+        &self,
+        leaf: usize,
+        target: &SVector<f64, IN>,
+        v_initial: &SVector<f64, IN>,
+        dphi: &SVector<f64, OUT>,
+        dv: &SVector<f64, IN>,
+        rule: &LearningRule,
+    ) -> Estimate<IN, OUT> {
+        let a = &self.a[leaf];
+        let phi = self.phi[leaf] + rule.delta1 * (a * (target - v_initial));
+        let norm2 = dv.norm_squared();
+        let a_star = if norm2 >= rule.min_dv_norm2 && norm2.is_finite() {
+            let m = a + (dphi - a * dv) * dv.transpose() / norm2;
+            m.iter().all(|v| v.is_finite()).then_some(m)
+        } else {
+            None
+        };
+        Estimate { phi, a: a_star }
+    }
+
+    /// Moves the outputs of the leaves in `outputs` toward the estimate (12.11):
+    /// `phi_r += rate h_r (phi* - phi_r)`, `A_r += rate h_r (A* - A_r)`, `h_r` the leaf's
+    /// output neighbourhood weight (from [`nested_som::Neighbourhood::outputs`]). Does not
+    /// allocate. A non-finite estimate is ignored.
+    ///
+    /// # Panics
+    /// If a leaf of `outputs` is out of range.
+    pub fn adapt(&mut self, estimate: &Estimate<IN, OUT>, outputs: &NodeWeights, rate: f64) {
+        if !estimate.phi.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let phi_star = &estimate.phi;
+        if outputs.is_dense() {
+            assert!(outputs.len() <= self.phi.len(), "more output weights than leaves");
+            let leaves = self.phi.iter_mut().zip(self.a.iter_mut()).zip(outputs.weights());
+            match &estimate.a {
+                Some(a_star) => {
+                    for ((phi, a), &h) in leaves {
+                        let c = rate * h;
+                        blend(phi.as_mut_slice(), phi_star.as_slice(), c);
+                        blend(a.as_mut_slice(), a_star.as_slice(), c);
+                    }
+                }
+                None => {
+                    for ((phi, _), &h) in leaves {
+                        blend(phi.as_mut_slice(), phi_star.as_slice(), rate * h);
+                    }
+                }
+            }
+        } else {
+            for (leaf, h) in outputs.iter() {
+                let c = rate * h;
+                blend(self.phi[leaf].as_mut_slice(), phi_star.as_slice(), c);
+                if let Some(a_star) = &estimate.a {
+                    blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
+                }
+            }
+        }
+    }
+}
+
+/// `v += c (target - v)`, element by element.
+#[inline]
+fn blend(v: &mut [f64], target: &[f64], c: f64) {
+    for (vi, ti) in v.iter_mut().zip(target) {
+        *vi += c * (ti - *vi);
+    }
+}
