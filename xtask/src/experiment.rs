@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use experiment::{
-    Checkpoint, Control, Event, Experiment, ExperimentConfig, LoadError, Outcome, RunError, RunOptions, RunReport,
+    Checkpoint, Control, Event, Experiment, ExperimentConfig, LoadError, Outcome, RunError, RunOptions,
+    RunReport,
 };
 
 use crate::Failure;
@@ -17,6 +18,9 @@ use crate::files::write_atomic;
 
 /// Name of the checkpoint file in a results folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+
+/// Name of the trained learner's file in a results folder.
+pub const LEARNER_FILE: &str = "learner.json";
 
 /// `cargo xtask run [CONFIG] [--out DIR] [--seed N] [--steps N] ...`.
 #[derive(Debug, clap::Args)]
@@ -206,6 +210,12 @@ impl Common {
                     &out.join("summary.json"),
                     summary_json(config, &report, wall, options.threads)?.as_bytes(),
                 )?;
+                if let Some(state) = &report.learner {
+                    let saved = experiment::SavedLearner::new(experiment, state.clone());
+                    let text = serde_json::to_string(&saved)
+                        .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?;
+                    write_atomic(&out.join(LEARNER_FILE), text.as_bytes())?;
+                }
                 if !self.no_figures {
                     crate::figures::write_all(out, experiment, &report)?;
                 }

@@ -1,6 +1,7 @@
 //! `cargo xtask`: the project's command line. Each subcommand is a struct with its own `run`;
 //! the crates compute, this binary orchestrates and writes files.
 
+mod analyse;
 mod experiment;
 mod figures;
 mod files;
@@ -27,6 +28,8 @@ enum Command {
     Resume(experiment::Resume),
     /// Write the arm (with gripper, or without for chapter 11) as a URDF file.
     Urdf(Urdf),
+    /// Why a learned map is good or bad: per leaf, A against the true signal Jacobian.
+    Analyse(analyse::Analyse),
 }
 
 /// `cargo xtask urdf --out arm.urdf`.
@@ -73,6 +76,7 @@ fn main() -> ExitCode {
         Command::Run(cmd) => cmd.run(),
         Command::Resume(cmd) => cmd.run(),
         Command::Urdf(cmd) => cmd.run(),
+        Command::Analyse(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -102,7 +102,10 @@ impl ExperimentConfig {
         };
         let l = &self.learner;
         if !(l.slide.is_finite() && l.slide >= 0.0) {
-            return Err(ConfigError::new("learner.slide", format!("{} must be finite and not negative", l.slide)));
+            return Err(ConfigError::new(
+                "learner.slide",
+                format!("{} must be finite and not negative", l.slide),
+            ));
         }
         if self.task == Task::Wrist && l.slide != 0.0 {
             return Err(ConfigError::new(

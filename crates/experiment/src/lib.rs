@@ -6,6 +6,7 @@ mod config;
 mod evaluate;
 mod load;
 mod run;
+mod saved;
 mod train;
 
 pub use check::{Controller, Experiment};
@@ -18,4 +19,5 @@ pub use run::{
     Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
     run_with_options,
 };
+pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
 pub use train::MAX_UNSEEN_IN_A_ROW;

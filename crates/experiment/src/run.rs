@@ -234,9 +234,11 @@ fn drive(
                 crate::Training::Reach => {
                     train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&slid, c, rng))?
                 }
-                crate::Training::Approach { gain } => train(&setup, from, every, observer, &mut |l, c, rng| {
-                    l.train_step_approach(&slid, &centre, gain, c, rng)
-                })?,
+                crate::Training::Approach { gain } => {
+                    train(&setup, from, every, observer, &mut |l, c, rng| {
+                        l.train_step_approach(&slid, &centre, gain, c, rng)
+                    })?
+                }
             };
             let (mut report, learner) = match trained {
                 Trained::Finished(report, learner) => (report, learner),

@@ -72,8 +72,9 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
     let (mut learner, mut rng, mut report, mut unseen_in_a_row) = match from {
         None => {
             let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-            let learner = Learner::<IN, OUT>::new(controller, *plant, |rng| world.sample_cylinder(rng), &mut rng)
-                .map_err(|e| RunError::Init(e.to_string()))?;
+            let learner =
+                Learner::<IN, OUT>::new(controller, *plant, |rng| world.sample_cylinder(rng), &mut rng)
+                    .map_err(|e| RunError::Init(e.to_string()))?;
             let mut report = RunReport {
                 evaluations: Vec::new(),
                 snapshots: Vec::new(),

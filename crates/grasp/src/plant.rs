@@ -2,8 +2,8 @@
 //! cylinders, and the true errors of a posture, which only the world knows.
 
 use kinematics::{Arm, WristArm};
-use nalgebra::{SVector, Vector4};
 use local_linear_map::Plant;
+use nalgebra::{SVector, Vector4};
 use rand::Rng;
 use stereo::{ObservationError, StereoRig};
 

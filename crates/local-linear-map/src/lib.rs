@@ -2,6 +2,7 @@
 
 mod config;
 mod error;
+mod jacobian;
 mod learner;
 mod maps;
 mod plant;
@@ -9,6 +10,7 @@ mod state;
 
 pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, NetworkParams};
 pub use error::{ConfigError, InitError, TrialError};
+pub use jacobian::signal_jacobian;
 pub use learner::{INIT_DRAWS, Learner, Trial};
 pub use maps::{Estimate, LearningRule, LocalLinearMaps, PartsError};
 pub use plant::Plant;

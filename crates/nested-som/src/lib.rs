@@ -11,9 +11,9 @@ mod winner;
 
 pub use lattice::Lattice;
 pub use measures::LevelQuality;
+pub use neighbourhood::{Neighbourhood, NodeWeights};
 pub use persist::{FORMAT_VERSION, SavedNestedSom};
 pub use schedule::Schedule;
-pub use neighbourhood::{Neighbourhood, NodeWeights};
 pub use som::NestedSom;
-pub use winner::Winner;
 pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SpecError};
+pub use winner::Winner;

@@ -3,8 +3,8 @@
 use experiment::run;
 use grasp::Approach;
 
-use crate::{checked, config};
 use crate::reaching::short;
+use crate::{checked, config};
 
 #[test]
 fn a_short_grasp_learning_run_grasps() {

@@ -11,8 +11,8 @@ use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use stereo::ObservationError;
 
-use crate::{checked, config};
 use crate::reaching::short;
+use crate::{checked, config};
 
 fn finished(outcome: Outcome) -> experiment::RunReport {
     match outcome {
@@ -26,10 +26,12 @@ fn one_and_two_threads_give_the_same_results() {
     let mut c = short(config("chapter12"), 800, 400);
     c.world.cameras[0].noise_sigma = 1e-3; // noise drawn in the tests, too
     let go = &mut |_: Event<'_>| Control::Continue;
-    let serial =
-        finished(run_with_options(&checked(&c), &RunOptions { threads: 1, checkpoint_every: None }, go).unwrap());
-    let parallel =
-        finished(run_with_options(&checked(&c), &RunOptions { threads: 2, checkpoint_every: None }, go).unwrap());
+    let serial = finished(
+        run_with_options(&checked(&c), &RunOptions { threads: 1, checkpoint_every: None }, go).unwrap(),
+    );
+    let parallel = finished(
+        run_with_options(&checked(&c), &RunOptions { threads: 2, checkpoint_every: None }, go).unwrap(),
+    );
     assert_eq!(serial.evaluations, parallel.evaluations);
     assert_eq!(serial.learner, parallel.learner);
 }
@@ -81,7 +83,8 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
         .unwrap(),
     );
     assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), vec![250, 500, 750]);
-    let resumed = finished(resume(offered[1].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap());
+    let resumed =
+        finished(resume(offered[1].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap());
     assert_eq!(resumed.evaluations, whole.evaluations);
     assert_eq!(resumed.learner, whole.learner);
 }
@@ -90,7 +93,8 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
 fn bad_checkpoints_are_refused() {
     let c = short(config("chapter12"), 100, 20);
     let options = RunOptions::default();
-    let Outcome::Stopped(cp) = run_with_options(&checked(&c), &options, &mut |_| Control::Stop).unwrap() else {
+    let Outcome::Stopped(cp) = run_with_options(&checked(&c), &options, &mut |_| Control::Stop).unwrap()
+    else {
         panic!("expected a stop")
     };
     // Refused by the check (the version, the config) or on resuming (the learned state).

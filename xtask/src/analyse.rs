@@ -1,0 +1,455 @@
+//! `cargo xtask analyse DIR`: why a learned map is good or bad. Loads a trained learner (the
+//! run's `learner.json`, or a `checkpoint.json`) and reports, per leaf, the singular values and
+//! condition of `A_r` and of `A_r J_r` against the plant's true signal Jacobian `J_r` at the
+//! leaf's output posture, the distance of `A_r` from the pseudo-inverse `J_r^+`, the
+//! eigenvalues of `A_r J_r` (a corrective move contracts the error near the leaf when every
+//! eigenvalue of `I - A_r J_r` lies inside the unit circle), and where in the workspace the
+//! error of the test set concentrates.
+//!
+//! Dense linear algebra of runtime size is faer's: SVD, pseudo-inverse and eigenvalues over
+//! every leaf. The hot path of learning keeps nalgebra's fixed-size types.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use experiment::{Checkpoint, Experiment, SavedLearner, TaskLearner, test_set};
+use faer::Mat;
+use grasp::{Cylinder, GripperPlant, World, WorldPlant, WristPlant, measured_trial};
+use local_linear_map::{Learner, signal_jacobian};
+use nalgebra::{SMatrix, SVector};
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+
+use crate::Failure;
+use crate::files::write_atomic;
+use crate::svg::{Panel, Svg, to_png};
+
+/// `cargo xtask analyse RESULTS_DIR`.
+#[derive(Debug, clap::Args)]
+pub struct Analyse {
+    /// A results folder holding `learner.json` (a finished run) or `checkpoint.json`.
+    dir: PathBuf,
+    /// Step of the central differences of the signal Jacobian, in radians.
+    #[arg(long, default_value_t = 1e-6)]
+    h: f64,
+    /// Leaves listed in the table of the worst.
+    #[arg(long, default_value_t = 10)]
+    worst: usize,
+}
+
+/// The analysis of one leaf.
+#[derive(Clone, Debug, serde::Serialize)]
+struct LeafReport {
+    leaf: usize,
+    /// Local index of the leaf's unit at every level, top first.
+    path: Vec<usize>,
+    /// Singular values of `A_r`, largest first.
+    singular_a: Vec<f64>,
+    cond_a: f64,
+    /// Singular values of `A_r J_r`.
+    singular_aj: Vec<f64>,
+    cond_aj: f64,
+    /// `|A_r - J_r^+|_F / |J_r^+|_F`.
+    pinv_error: f64,
+    /// Eigenvalues of `A_r J_r`, `(re, im)`.
+    eigenvalues: Vec<(f64, f64)>,
+    /// Largest `|1 - lambda|`: the spectral radius of `I - A_r J_r`, below 1 where a
+    /// correction contracts the error.
+    contraction: f64,
+    /// Test cylinders this leaf won, and their mean positioning error (m) and orientation
+    /// error (degrees) after the test's corrections.
+    wins: usize,
+    mean_position_m: Option<f64>,
+    mean_orientation_deg: Option<f64>,
+}
+
+/// One test cylinder's outcome, for the figure.
+struct TestPoint {
+    centre: nalgebra::Point3<f64>,
+    position_m: f64,
+}
+
+impl Analyse {
+    pub fn run(&self) -> Result<(), Failure> {
+        if !(self.h.is_finite() && self.h > 0.0) {
+            return Err(Failure::Input(format!("--h: {} must be finite and positive", self.h)));
+        }
+        let saved = load(&self.dir)?;
+        let (experiment, learner) =
+            saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", self.dir.display())))?;
+        // The true Jacobian is the noise-free cameras': noise would enter the differences.
+        let mut ideal = experiment.config().world;
+        for camera in &mut ideal.cameras {
+            camera.noise_sigma = 0.0;
+            camera.pixel_pitch = None;
+        }
+        let world = World::new(&ideal).map_err(|e| Failure::Input(e.to_string()))?;
+        let slide = experiment.config().learner.slide;
+        let (leaves, points) = match &learner {
+            TaskLearner::Gripper(l) => {
+                let plant = GripperPlant {
+                    arm: world.arm(),
+                    rig: world.rig(),
+                    cylinder_length: world.cylinder().length,
+                    slide,
+                };
+                analyse(l, &plant, &experiment, self.h)
+            }
+            TaskLearner::Wrist(l) => {
+                analyse(l, &WristPlant { arm: world.wrist_arm(), rig: world.rig() }, &experiment, self.h)
+            }
+        };
+        let table = report(&experiment, &leaves, self.worst);
+        print!("{table}");
+        write_atomic(&self.dir.join("analysis.txt"), table.as_bytes())?;
+        write_atomic(&self.dir.join("analysis.csv"), leaves_csv(&leaves).as_bytes())?;
+        let json = serde_json::to_string_pretty(&leaves).map_err(|e| Failure::Other(e.to_string()))?;
+        write_atomic(&self.dir.join("analysis.json"), json.as_bytes())?;
+        let svg = figure(&experiment, &world, &leaves, &points);
+        write_atomic(&self.dir.join("analysis.svg"), svg.as_bytes())?;
+        let png = to_png(&svg, 2.0).map_err(|e| Failure::Other(format!("analysis.png: {e}")))?;
+        write_atomic(&self.dir.join("analysis.png"), &png)?;
+        eprintln!(
+            "wrote analysis.txt, analysis.csv, analysis.json and analysis.svg/png in {}",
+            self.dir.display()
+        );
+        Ok(())
+    }
+}
+
+/// The saved learner of a results folder: `learner.json`, or else `checkpoint.json`.
+fn load(dir: &Path) -> Result<SavedLearner, Failure> {
+    let read = |name: &str| -> Result<Option<String>, Failure> {
+        let path = dir.join(name);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => Ok(Some(text)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(Failure::Input(format!("{}: {e}", path.display()))),
+        }
+    };
+    let json_error = |name: &str, e: serde_json::Error| {
+        Failure::Input(format!("{}:{}:{}: {e}", dir.join(name).display(), e.line(), e.column()))
+    };
+    if let Some(text) = read(crate::experiment::LEARNER_FILE)? {
+        return serde_json::from_str(&text).map_err(|e| json_error(crate::experiment::LEARNER_FILE, e));
+    }
+    if let Some(text) = read(crate::experiment::CHECKPOINT_FILE)? {
+        let cp: Checkpoint =
+            serde_json::from_str(&text).map_err(|e| json_error(crate::experiment::CHECKPOINT_FILE, e))?;
+        return Ok(SavedLearner {
+            format_version: experiment::SAVED_LEARNER_VERSION,
+            config: cp.config,
+            learner: cp.learner,
+        });
+    }
+    Err(Failure::Input(format!(
+        "{}: holds neither {} nor {}",
+        dir.display(),
+        crate::experiment::LEARNER_FILE,
+        crate::experiment::CHECKPOINT_FILE
+    )))
+}
+
+/// A faer matrix of a nalgebra one (both column-major).
+fn to_faer<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
+    Mat::from_fn(R, C, |i, j| m[(i, j)])
+}
+
+fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    experiment: &Experiment,
+    h: f64,
+) -> (Vec<LeafReport>, Vec<TestPoint>) {
+    let som = learner.som();
+    let maps = learner.maps();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    // The test set, tested as the run tests it: each cylinder's leaf and errors.
+    let tests: Vec<Cylinder> = test_set(experiment);
+    let corrections = experiment.config().evaluation.corrections;
+    let mut per_leaf = vec![(0usize, 0.0, 0.0); som.leaf_count()];
+    let mut points = Vec::new();
+    for c in &tests {
+        let Ok(u) = plant.target_signal(c, &mut rng) else { continue };
+        let Ok(o) = measured_trial(learner, plant, c, &u, corrections, &mut rng) else { continue };
+        let entry = &mut per_leaf[o.trial.leaf];
+        entry.0 += 1;
+        entry.1 += o.error.position;
+        entry.2 += o.error.orientation_deg.unwrap_or(0.0);
+        points.push(TestPoint { centre: c.centre, position_m: o.error.position });
+    }
+    let has_orientation = experiment.config().task.has_orientation();
+    let mut leaves = Vec::new();
+    for leaf in 0..som.leaf_count() {
+        let phi: SVector<f64, OUT> = *maps.phi(leaf);
+        let Ok(j) = signal_jacobian(plant, &phi, h, &mut rng) else { continue };
+        let a = to_faer(maps.matrix(leaf));
+        let jf = to_faer(&j);
+        let aj = &a * &jf;
+        let singular = |m: &Mat<f64>| m.singular_values().unwrap_or_default();
+        let cond = |s: &[f64]| match (s.first(), s.last()) {
+            (Some(&hi), Some(&lo)) if lo > 0.0 => hi / lo,
+            _ => f64::INFINITY,
+        };
+        let (singular_a, singular_aj) = (singular(&a), singular(&aj));
+        let pinv_error = jf.thin_svd().map_or(f64::NAN, |svd| {
+            let pinv = svd.pseudoinverse();
+            (&a - &pinv).norm_l2() / pinv.norm_l2()
+        });
+        let eigenvalues: Vec<(f64, f64)> =
+            aj.eigenvalues().map(|ev| ev.iter().map(|z| (z.re, z.im)).collect()).unwrap_or_default();
+        let contraction = eigenvalues.iter().map(|&(re, im)| (1.0 - re).hypot(im)).fold(0.0, f64::max);
+        let (wins, pos, ori) = per_leaf[leaf];
+        let mut path = Vec::with_capacity(som.depth());
+        let mut node = leaf;
+        for k in (0..som.depth()).rev() {
+            let size = som.lattice(k).size();
+            path.push(node % size);
+            node /= size;
+        }
+        path.reverse();
+        leaves.push(LeafReport {
+            leaf,
+            path,
+            cond_a: cond(&singular_a),
+            singular_a,
+            cond_aj: cond(&singular_aj),
+            singular_aj,
+            pinv_error,
+            eigenvalues,
+            contraction,
+            wins,
+            mean_position_m: (wins > 0).then(|| pos / wins as f64),
+            mean_orientation_deg: (wins > 0 && has_orientation).then(|| ori / wins as f64),
+        });
+    }
+    (leaves, points)
+}
+
+/// The `q`-quantile of sorted values (nearest rank).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The printed report: the distribution of every measure over the leaves, how the error of
+/// the leaves that contract compares with the others', and the worst leaves.
+fn report(experiment: &Experiment, leaves: &[LeafReport], worst: usize) -> String {
+    let config = experiment.config();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} (seed {}): {} leaves analysed; A_r against the true signal Jacobian J_r at phi_r\n",
+        config.name,
+        config.seed,
+        leaves.len()
+    );
+    let _ = writeln!(
+        s,
+        "{:<28} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "measure", "min", "10 %", "median", "90 %", "max"
+    );
+    let mut row = |name: &str, mut v: Vec<f64>| {
+        v.retain(|x| !x.is_nan());
+        v.sort_by(f64::total_cmp);
+        let _ = writeln!(
+            s,
+            "{name:<28} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
+            quantile(&v, 0.0),
+            quantile(&v, 0.1),
+            quantile(&v, 0.5),
+            quantile(&v, 0.9),
+            quantile(&v, 1.0)
+        );
+    };
+    row("sigma_max(A)", leaves.iter().map(|l| l.singular_a[0]).collect());
+    row("sigma_min(A)", leaves.iter().map(|l| *l.singular_a.last().unwrap_or(&f64::NAN)).collect());
+    row("cond(A)", leaves.iter().map(|l| l.cond_a).collect());
+    row("cond(A J)", leaves.iter().map(|l| l.cond_aj).collect());
+    row("|A - J+| / |J+|", leaves.iter().map(|l| l.pinv_error).collect());
+    row("eig(A J): real part", leaves.iter().flat_map(|l| l.eigenvalues.iter().map(|e| e.0)).collect());
+    row(
+        "eig(A J): |imag part|",
+        leaves.iter().flat_map(|l| l.eigenvalues.iter().map(|e| e.1.abs())).collect(),
+    );
+    row("rho(I - A J)", leaves.iter().map(|l| l.contraction).collect());
+    row("leaf error (m, test set)", leaves.iter().filter_map(|l| l.mean_position_m).collect());
+    let contracting: Vec<&LeafReport> = leaves.iter().filter(|l| l.contraction < 1.0).collect();
+    let mean_error = |set: &[&LeafReport]| {
+        let (n, e) = set
+            .iter()
+            .filter_map(|l| l.mean_position_m.map(|e| (l.wins, e * l.wins as f64)))
+            .fold((0, 0.0), |(n, s), (w, e)| (n + w, s + e));
+        (n, e / n.max(1) as f64)
+    };
+    let others: Vec<&LeafReport> = leaves.iter().filter(|l| l.contraction >= 1.0).collect();
+    let (nc, ec) = mean_error(&contracting);
+    let (no, eo) = mean_error(&others);
+    let _ = writeln!(
+        s,
+        "\n{} of {} leaves contract (rho(I - A J) < 1): {nc} test cylinders won by them, mean error {ec:.5} m;",
+        contracting.len(),
+        leaves.len()
+    );
+    let _ = writeln!(s, "the other {}: {no} test cylinders, mean error {eo:.5} m", others.len());
+    // The error by the leaf's unit in its own lattice: for chapter 12, by orientation unit.
+    if let Some(units) = leaves.iter().map(|l| l.path.last().copied().unwrap_or(0)).max() {
+        let _ = writeln!(s, "\nmean test error by the leaf's unit in its lattice (last level):");
+        let _ = writeln!(s, "{:>5} {:>6} {:>10} {:>9}", "unit", "wins", "error (m)", "rho");
+        for unit in 0..=units {
+            let set: Vec<&LeafReport> = leaves.iter().filter(|l| l.path.last() == Some(&unit)).collect();
+            let (n, e) = mean_error(&set);
+            let rho = set.iter().map(|l| l.contraction).sum::<f64>() / set.len().max(1) as f64;
+            let _ = writeln!(s, "{unit:>5} {n:>6} {e:>10.5} {rho:>9.3}");
+        }
+    }
+    let mut by_error: Vec<&LeafReport> = leaves.iter().filter(|l| l.mean_position_m.is_some()).collect();
+    by_error.sort_by(|a, b| {
+        b.mean_position_m.partial_cmp(&a.mean_position_m).unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let _ = writeln!(s, "\nthe {worst} leaves with the largest mean test error:");
+    let _ = writeln!(
+        s,
+        "{:>5} {:<14} {:>5} {:>10} {:>9} {:>9} {:>9} {:>9}",
+        "leaf", "path", "wins", "error (m)", "cond(A)", "cond(AJ)", "|A-J+|", "rho"
+    );
+    for l in by_error.iter().take(worst) {
+        let _ = writeln!(
+            s,
+            "{:>5} {:<14} {:>5} {:>10.5} {:>9.2} {:>9.2} {:>9.3} {:>9.3}",
+            l.leaf,
+            format!("{:?}", l.path),
+            l.wins,
+            l.mean_position_m.unwrap_or(f64::NAN),
+            l.cond_a,
+            l.cond_aj,
+            l.pinv_error,
+            l.contraction
+        );
+    }
+    s
+}
+
+fn leaves_csv(leaves: &[LeafReport]) -> String {
+    let mut s = String::from(
+        "leaf,path,wins,mean_position_m,mean_orientation_deg,sigma_max_a,sigma_min_a,cond_a,cond_aj,pinv_error,contraction,eigenvalues\n",
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
+    for l in leaves {
+        let path: Vec<String> = l.path.iter().map(ToString::to_string).collect();
+        let eig: Vec<String> = l.eigenvalues.iter().map(|(re, im)| format!("{re}{im:+}i")).collect();
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            l.leaf,
+            path.join(" "),
+            l.wins,
+            opt(l.mean_position_m),
+            opt(l.mean_orientation_deg),
+            l.singular_a[0],
+            l.singular_a.last().unwrap_or(&f64::NAN),
+            l.cond_a,
+            l.cond_aj,
+            l.pinv_error,
+            l.contraction,
+            eig.join(" ")
+        );
+    }
+    s
+}
+
+/// A colour from blue (0) through yellow to red (1).
+fn heat(t: f64) -> String {
+    let t = t.clamp(0.0, 1.0);
+    let (r, g, b) = if t < 0.5 {
+        let u = t / 0.5;
+        (30.0 + u * 210.0, 80.0 + u * 140.0, 200.0 - u * 160.0)
+    } else {
+        let u = (t - 0.5) / 0.5;
+        (240.0 - u * 40.0, 220.0 - u * 190.0, 40.0 - u * 10.0)
+    };
+    format!("#{:02x}{:02x}{:02x}", r as u8, g as u8, b as u8)
+}
+
+/// The figure: the test cylinders' centres seen from above and from the side, coloured by
+/// their positioning error after the corrections (the colour scale runs to the 95th
+/// percentile), and the eigenvalues of every leaf's `A J` in the complex plane, with the unit
+/// circle around 1 inside which a correction contracts.
+fn figure(experiment: &Experiment, world: &World, leaves: &[LeafReport], points: &[TestPoint]) -> String {
+    let (cell, gap, left, top) = (300.0, 80.0, 70.0, 60.0);
+    let mut svg = Svg::new(left + 3.0 * cell + 2.0 * gap + 30.0, top + cell + 90.0);
+    let ws = world.workspace();
+    let mut errors: Vec<f64> = points.iter().map(|p| p.position_m).collect();
+    errors.sort_by(f64::total_cmp);
+    let scale = quantile(&errors, 0.95).max(1e-12);
+    // Larger errors drawn last, on top.
+    let mut order: Vec<&TestPoint> = points.iter().collect();
+    order.sort_by(|a, b| a.position_m.total_cmp(&b.position_m));
+    let views = [("x (m)", "y (m)", "from above", 1usize), ("x (m)", "z (m)", "from the side", 2)];
+    for (v, (xl, yl, title, axis)) in views.iter().enumerate() {
+        let (lo, hi) = (ws.min, ws.max);
+        let span = (hi.x - lo.x).max(hi[*axis] - lo[*axis]);
+        let pad = 0.05 * span;
+        let cx = 0.5 * (lo.x + hi.x);
+        let cy = 0.5 * (lo[*axis] + hi[*axis]);
+        let panel = Panel {
+            left: left + v as f64 * (cell + gap),
+            top,
+            width: cell,
+            height: cell,
+            x: (cx - 0.5 * span - pad, cx + 0.5 * span + pad),
+            y: (cy - 0.5 * span - pad, cy + 0.5 * span + pad),
+        };
+        let corners = [(lo.x, lo[*axis]), (hi.x, lo[*axis]), (hi.x, hi[*axis]), (lo.x, hi[*axis])];
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            svg.line(panel.map(a.0, a.1), panel.map(b.0, b.1), "#bbbbbb", 1.0);
+        }
+        for p in &order {
+            svg.circle(panel.map(p.centre.x, p.centre[*axis]), 2.2, &heat(p.position_m / scale));
+        }
+        panel.axes(&mut svg, xl, yl, &format!("test cylinders {title}"));
+    }
+    // The eigenvalues of A J.
+    let eig: Vec<(f64, f64)> = leaves.iter().flat_map(|l| l.eigenvalues.iter().copied()).collect();
+    let reach = eig.iter().map(|&(re, im)| (re - 1.0).abs().max(im.abs())).fold(1.2, f64::max).min(5.0);
+    let panel = Panel {
+        left: left + 2.0 * (cell + gap),
+        top,
+        width: cell,
+        height: cell,
+        x: (1.0 - reach, 1.0 + reach),
+        y: (-reach, reach),
+    };
+    let (r_x, r_y) = (cell / (2.0 * reach), cell / (2.0 * reach));
+    svg.ring(panel.map(1.0, 0.0), r_x, r_y, "#999999");
+    svg.line(panel.map(1.0 - reach, 0.0), panel.map(1.0 + reach, 0.0), "#dddddd", 1.0);
+    for &(re, im) in &eig {
+        let (re, im) = (re.clamp(1.0 - reach, 1.0 + reach), im.clamp(-reach, reach));
+        svg.circle(panel.map(re, im), 1.6, "#1f4e9c");
+    }
+    panel.axes(&mut svg, "Re lambda", "Im lambda", "eigenvalues of A_r J_r (circle: |1 - lambda| = 1)");
+    // The colour scale.
+    let (bx, by, bw) = (left, top + cell + 55.0, 2.0 * cell + gap);
+    for k in 0..100 {
+        let t = f64::from(k) / 100.0;
+        svg.line((bx + t * bw, by), (bx + t * bw + bw / 100.0 + 0.5, by), &heat(t), 10.0);
+    }
+    svg.text((bx, by + 22.0), "0", 11.0, "start", 0.0);
+    svg.text((bx + bw, by + 22.0), &format!("{:.4} m (95th percentile) and above", scale), 11.0, "end", 0.0);
+    svg.text((bx + bw / 2.0, by + 22.0), "positioning error after the corrections", 11.0, "middle", 0.0);
+    let config = experiment.config();
+    svg.text(
+        ((left + 3.0 * cell + 2.0 * gap) / 2.0, 22.0),
+        &format!(
+            "{} (seed {}, step {}): where the error concentrates, and the spectra of the local maps",
+            config.name, config.seed, config.steps
+        ),
+        14.0,
+        "middle",
+        0.0,
+    );
+    svg.finish()
+}
