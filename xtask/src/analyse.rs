@@ -180,7 +180,7 @@ fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
     }
     let has_orientation = experiment.config().task.has_orientation();
     let mut leaves = Vec::new();
-    for leaf in 0..som.leaf_count() {
+    for (leaf, &(wins, pos, ori)) in per_leaf.iter().enumerate() {
         let phi: SVector<f64, OUT> = *maps.phi(leaf);
         let Ok(j) = signal_jacobian(plant, &phi, h, &mut rng) else { continue };
         let a = to_faer(maps.matrix(leaf));
@@ -199,7 +199,6 @@ fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
         let eigenvalues: Vec<(f64, f64)> =
             aj.eigenvalues().map(|ev| ev.iter().map(|z| (z.re, z.im)).collect()).unwrap_or_default();
         let contraction = eigenvalues.iter().map(|&(re, im)| (1.0 - re).hypot(im)).fold(0.0, f64::max);
-        let (wins, pos, ori) = per_leaf[leaf];
         let mut path = Vec::with_capacity(som.depth());
         let mut node = leaf;
         for k in (0..som.depth()).rev() {
