@@ -33,3 +33,138 @@ fn every_rust_file_says_what_it_is_for() {
         );
     }
 }
+
+/// The longest a source file grows before it must say, at its top, why it is not split.
+const LONG_FILE: usize = 400;
+
+#[test]
+fn long_files_say_why() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines = text.lines().count();
+        let says_why = text.lines().take(20).any(|l| l.starts_with("//! Why this file is long:"));
+        assert!(
+            lines <= LONG_FILE || says_why,
+            "{} has {lines} lines: split it by job, or say at its top `//! Why this file is long: ...`",
+            f.display()
+        );
+    }
+}
+
+/// A crate of the project: its directory, its name in `Cargo.toml`'s dependency tables and its
+/// layer (a crate may depend only on crates of lower layers).
+struct Member {
+    dir: &'static str,
+    key: &'static str,
+    layer: u8,
+}
+
+/// The crates, bottom up: the world's parts and the maps know nothing of each other; the
+/// controller builds on the maps; the task on the controller and the world; the experiment on
+/// the task; the command line on the experiment.
+const MEMBERS: [Member; 7] = [
+    Member { dir: "crates/kinematics", key: "kinematics", layer: 0 },
+    Member { dir: "crates/stereo", key: "stereo", layer: 0 },
+    Member { dir: "crates/nested-som", key: "nested-som", layer: 0 },
+    Member { dir: "crates/local-linear-map", key: "local-linear-map", layer: 1 },
+    Member { dir: "crates/grasp", key: "grasp", layer: 2 },
+    Member { dir: "crates/experiment", key: "experiment", layer: 3 },
+    Member { dir: "xtask", key: "xtask", layer: 4 },
+];
+
+/// The keys of `[dependencies]` (not dev- or build-dependencies) of a manifest.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let mut keys = Vec::new();
+    let mut inside = false;
+    for line in manifest.lines() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+            continue;
+        }
+        if inside && !line.is_empty() && !line.starts_with('#') {
+            let key = line.split(['=', '.', ' ']).next().unwrap().trim();
+            keys.push(key.to_owned());
+        }
+    }
+    keys
+}
+
+/// Every `.rs` file under `dir/src`, concatenated.
+fn sources(dir: &Path) -> String {
+    let mut files = Vec::new();
+    rust_files(&dir.join("src"), &mut files);
+    files.iter().map(|f| std::fs::read_to_string(f).unwrap()).collect::<Vec<_>>().join("\n")
+}
+
+/// Whether `source` names the crate `key` as a path (`key::...`, with `-` as `_`), outside
+/// comments.
+fn imports(source: &str, key: &str) -> bool {
+    let name = format!("{}::", key.replace('-', "_"));
+    source.lines().filter(|l| !l.trim_start().starts_with("//")).any(|l| {
+        l.match_indices(&name).any(|(i, _)| {
+            i == 0 || !l.as_bytes()[i - 1].is_ascii_alphanumeric() && l.as_bytes()[i - 1] != b'_'
+        })
+    })
+}
+
+/// The crate graph drawn from the imports: for each crate, the project's crates its source
+/// names, checked against its manifest.
+fn crate_graph(root: &Path) -> Vec<(&'static str, Vec<&'static str>)> {
+    MEMBERS
+        .iter()
+        .map(|m| {
+            let source = sources(&root.join(m.dir));
+            let used: Vec<&'static str> =
+                MEMBERS.iter().filter(|o| o.key != m.key && imports(&source, o.key)).map(|o| o.key).collect();
+            (m.key, used)
+        })
+        .collect()
+}
+
+#[test]
+fn the_crate_graph_points_one_way_and_every_dependency_is_used() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let layer = |key: &str| MEMBERS.iter().find(|m| m.key == key).map(|m| m.layer);
+    for m in &MEMBERS {
+        let manifest = std::fs::read_to_string(root.join(m.dir).join("Cargo.toml")).unwrap();
+        let source = sources(&root.join(m.dir));
+        for dep in dependencies(&manifest) {
+            assert!(imports(&source, &dep), "{} declares {dep} but its source never names it", m.dir);
+            if let Some(l) = layer(&dep) {
+                assert!(
+                    l < m.layer,
+                    "{} (layer {}) depends on {dep} (layer {l}): the arrow points up",
+                    m.key,
+                    m.layer
+                );
+            }
+        }
+    }
+    let graph = crate_graph(&root);
+    for (key, used) in &graph {
+        let manifest = std::fs::read_to_string(
+            root.join(MEMBERS.iter().find(|m| m.key == *key).unwrap().dir).join("Cargo.toml"),
+        )
+        .unwrap();
+        let deps = dependencies(&manifest);
+        for u in used {
+            assert!(deps.iter().any(|d| d == u), "{key} names {u} without depending on it");
+        }
+    }
+    let of = |key: &str| &graph.iter().find(|(k, _)| *k == key).unwrap().1;
+    assert_eq!(of("local-linear-map"), &vec!["nested-som"], "the controller depends on no task crate");
+    assert!(of("grasp").contains(&"local-linear-map"), "grasp builds on the controller");
+    assert!(of("xtask").contains(&"grasp"));
+    // docs/ARCHITECTURE.md shows this graph.
+    let mut drawn = String::new();
+    for (key, used) in &graph {
+        let targets = if used.is_empty() { "(none)".to_owned() } else { used.join(", ") };
+        drawn.push_str(&format!("{key:<17} -> {targets}\n"));
+    }
+    let doc = std::fs::read_to_string(root.join("docs/ARCHITECTURE.md")).unwrap();
+    assert!(doc.contains(&drawn), "docs/ARCHITECTURE.md should show the crate graph:\n{drawn}");
+}

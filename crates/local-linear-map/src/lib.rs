@@ -15,3 +15,7 @@ pub use learner::{INIT_DRAWS, Learner, Trial};
 pub use maps::{Estimate, LearningRule, LocalLinearMaps, PartsError};
 pub use plant::Plant;
 pub use state::LearnerState;
+
+// The versions of the types in this crate's signatures, for callers that want no other
+// dependency: `local_linear_map::nalgebra::SVector`, `local_linear_map::rand::Rng`.
+pub use {nalgebra, rand};
