@@ -2,6 +2,7 @@
 
 mod arm;
 mod capsule;
+mod geometries;
 mod wrist_arm;
 
 use nalgebra::{Point3, Vector3};
