@@ -78,7 +78,7 @@ fn params(steps: usize) -> ControllerParams {
 fn trained(steps: usize, seed: u64) -> Learner<2, 2> {
     let config = params(steps).check::<2, 2>().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut learner = Learner::new(&config, &ARM, |r| Arm::target(r), &mut rng).unwrap();
+    let mut learner = Learner::new(&config, &ARM, Arm::target, &mut rng).unwrap();
     while learner.step() < steps {
         let t = Arm::target(&mut rng);
         learner.train_step(&ARM, &t, &mut rng).unwrap();
@@ -164,7 +164,7 @@ fn a_plant_that_never_senses_its_targets_is_an_error_not_a_panic() {
     let config = params(100).check::<2, 2>().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let blind = Arm { blind: true, broken: false };
-    let e = Learner::new(&config, &blind, |r| Arm::target(r), &mut rng).unwrap_err();
+    let e = Learner::new(&config, &blind, Arm::target, &mut rng).unwrap_err();
     assert_eq!(e, InitError::NoSensedTarget { level: 0, last: "blind" });
     assert!(e.to_string().contains("1000"), "{e}");
 }
