@@ -5,6 +5,7 @@
 use nalgebra::{SMatrix, SVector};
 use nested_som::{Neighbourhood, NestedSom, Schedule, Winner};
 use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
 
 use crate::{
     ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps, Plant,
@@ -26,13 +27,6 @@ fn observe_effector<const IN: usize, const OUT: usize, P: Plant<IN, OUT>, R: Rng
     rng: &mut R,
 ) -> Result<SVector<f64, IN>, TrialError<P::Error>> {
     finite(plant.effector_signal(joints, rng).map_err(TrialError::EffectorUnseen)?)
-}
-
-/// A standard normal number (Box-Muller, one of the pair), for the initial state.
-fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    let u1 = 1.0 - rng.random::<f64>();
-    let u2 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// A target's signal, the winner, the gross move and the effector's signal after it.
@@ -123,8 +117,9 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         let posture = *config.initial_posture();
         let (noise, std) = (config.posture_noise(), config.matrix_std());
         let maps = LocalLinearMaps::new(som.leaf_count(), |_| {
-            let phi = posture + SVector::<f64, OUT>::from_fn(|_, _| noise * standard_normal(rng));
-            let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * standard_normal(rng));
+            let phi =
+                posture + SVector::<f64, OUT>::from_fn(|_, _| noise * rng.sample::<f64, _>(StandardNormal));
+            let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * rng.sample::<f64, _>(StandardNormal));
             (phi, a)
         });
         Ok(Self::assemble(config, som, maps, 0))

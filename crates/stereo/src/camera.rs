@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix3, Point3, Vector2, Vector3};
 use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::CameraError;
@@ -215,23 +216,14 @@ impl Camera {
     pub fn measure<R: Rng + ?Sized>(&self, point: &Point3<f64>, rng: &mut R) -> Result<Vector2<f64>, f64> {
         let mut p = self.project(point)?;
         if self.noise_sigma > 0.0 {
-            p += self.noise_sigma * gaussian_pair(rng);
+            let (x, y): (f64, f64) = (rng.sample(StandardNormal), rng.sample(StandardNormal));
+            p += self.noise_sigma * Vector2::new(x, y);
         }
         if let Some(pitch) = self.pixel_pitch {
             p = p.map(|v| (v / pitch).round() * pitch);
         }
         Ok(p)
     }
-}
-
-/// Two independent standard normal numbers (Box-Muller).
-fn gaussian_pair<R: Rng + ?Sized>(rng: &mut R) -> Vector2<f64> {
-    // 1 - u lies in (0, 1], so its logarithm is finite.
-    let u1: f64 = 1.0 - rng.random::<f64>();
-    let u2: f64 = rng.random::<f64>();
-    let radius = (-2.0 * u1.ln()).sqrt();
-    let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
-    Vector2::new(radius * c, radius * s)
 }
 
 fn finite3(field: &'static str, v: &Vector3<f64>) -> Result<(), CameraError> {
