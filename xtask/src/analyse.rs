@@ -121,6 +121,9 @@ impl Analyse {
 
 /// The saved learner of a results folder: `learner.json`, or else `checkpoint.json`.
 fn load(dir: &Path) -> Result<SavedLearner, Failure> {
+    if !dir.is_dir() {
+        return Err(Failure::Input(format!("{}: not a results folder", dir.display())));
+    }
     let read = |name: &str| -> Result<Option<String>, Failure> {
         let path = dir.join(name);
         match std::fs::read_to_string(&path) {

@@ -215,3 +215,59 @@ fn urdf_is_written() {
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains(r#"<joint name="beta2" type="revolute">"#));
 }
+
+#[test]
+fn analyse_reports_every_leaf_of_a_trained_learner() {
+    let tmp = TempDir::new("analyse");
+    let out = tmp.path("run");
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "2000", "--no-figures", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(Path::new(&out).join("learner.json").is_file());
+    let o = xtask(&["analyse", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("504 leaves analysed"), "{table}");
+    for row in ["cond(A)", "cond(A J)", "|A - J+| / |J+|", "rho(I - A J)", "eig(A J): real part"] {
+        assert!(table.contains(row), "{row} missing:\n{table}");
+    }
+    for f in ["analysis.txt", "analysis.csv", "analysis.json", "analysis.svg", "analysis.png"] {
+        assert!(Path::new(&out).join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(Path::new(&out).join("analysis.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 504);
+    // Trained, most local maps contract: the eigenvalues of A J gather near 1.
+    let leaves: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("analysis.json")).unwrap())
+            .unwrap();
+    let rho: Vec<f64> =
+        leaves.as_array().unwrap().iter().map(|l| l["contraction"].as_f64().unwrap()).collect();
+    let contracting = rho.iter().filter(|&&r| r < 1.0).count();
+    assert!(contracting > 400, "{contracting} of 504 leaves contract");
+    // The wins of the leaves add up to the test set.
+    let wins: u64 = leaves.as_array().unwrap().iter().map(|l| l["wins"].as_u64().unwrap()).sum();
+    assert_eq!(wins, 1000);
+    // A checkpoint serves as well.
+    let stopped = tmp.path("stopped");
+    let o = xtask(&[
+        "run",
+        "configs/chapter12.ron",
+        "--steps",
+        "2000",
+        "--stop-at-step",
+        "700",
+        "--out",
+        &stopped,
+    ]);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let o = xtask(&["analyse", &stopped]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("504 leaves analysed"));
+    // A folder with neither, or no folder, is refused with exit code 2.
+    std::fs::create_dir_all(tmp.path("empty")).unwrap();
+    let o = xtask(&["analyse", &tmp.path("empty")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds neither learner.json nor checkpoint.json"), "{}", stderr(&o));
+    let o = xtask(&["analyse", &tmp.path("nothing-here")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a results folder"), "{}", stderr(&o));
+}
