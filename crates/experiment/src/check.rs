@@ -117,12 +117,7 @@ impl ExperimentConfig {
             if self.task != Task::Gripper {
                 return Err(ConfigError::new("learner.training", "the approach needs the arm with gripper"));
             }
-            if !(gain.is_finite() && gain > 0.0) {
-                return Err(ConfigError::new(
-                    "learner.training.gain",
-                    format!("{gain} must be finite and positive"),
-                ));
-            }
+            ConfigError::finite_positive("learner.training.gain", gain)?;
         }
         let grasp = match &self.grasp {
             Some(_) if self.task != Task::Gripper => {

@@ -40,14 +40,6 @@ pub struct GraspStrategy {
     rest: Joints,
 }
 
-fn finite_non_negative(path: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::new(path, format!("{v} must be finite and not negative")))
-    }
-}
-
 impl GraspConfig {
     /// Checks every setting: a finite rest posture of 5 angles, gains that are finite, not
     /// negative and not all zero, a positive cap and path resolution, at least one move, a
@@ -68,15 +60,10 @@ impl GraspConfig {
         for (field, v) in
             [("gain_base", self.gain_base), ("gain_step", self.gain_step), ("tolerance", self.tolerance)]
         {
-            finite_non_negative(&format!("grasp.{field}"), v)?;
+            ConfigError::finite_non_negative(&format!("grasp.{field}"), v)?;
         }
         for (field, v) in [("gain_max", self.gain_max), ("path_resolution", self.path_resolution)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::new(
-                    format!("grasp.{field}"),
-                    format!("{v} must be finite and positive"),
-                ));
-            }
+            ConfigError::finite_positive(&format!("grasp.{field}"), v)?;
         }
         if self.gain_base + self.gain_step <= 0.0 {
             return Err(ConfigError::new("grasp.gain_base", "the first approach move has step size 0"));

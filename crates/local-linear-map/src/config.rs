@@ -111,14 +111,6 @@ pub struct ControllerConfig<const IN: usize, const OUT: usize> {
     initial_posture: SVector<f64, OUT>,
 }
 
-fn finite_non_negative(path: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::new(path, format!("{v} must be finite and not negative")))
-    }
-}
-
 impl ControllerParams {
     /// Checks everything, for signals of dimension `IN` and `OUT` joints: steps, the network
     /// (shapes, slices within `IN`, schedules, initial bounds, cut-off), the output rate, the
@@ -151,10 +143,8 @@ impl ControllerParams {
             return Err(ConfigError::new("network.cutoff", format!("{c} must be in [0, 1)")));
         }
         self.output_rate.validate("output_rate")?;
-        if !(self.delta1.is_finite() && self.delta1 > 0.0) {
-            return Err(ConfigError::new("delta1", format!("{} must be finite and positive", self.delta1)));
-        }
-        finite_non_negative("min_dv_norm2", self.min_dv_norm2)?;
+        ConfigError::finite_positive("delta1", self.delta1)?;
+        ConfigError::finite_non_negative("min_dv_norm2", self.min_dv_norm2)?;
         if self.initial_posture.len() != OUT {
             return Err(ConfigError::new(
                 "initial_posture",
@@ -164,7 +154,7 @@ impl ControllerParams {
         if let Some(i) = self.initial_posture.iter().position(|v| !v.is_finite()) {
             return Err(ConfigError::new(format!("initial_posture[{i}]"), "not finite"));
         }
-        finite_non_negative("posture_noise", self.posture_noise)?;
+        ConfigError::finite_non_negative("posture_noise", self.posture_noise)?;
         if !(self.matrix_std.is_finite() && self.matrix_std > 0.0) {
             return Err(ConfigError::new(
                 "matrix_std",

@@ -19,6 +19,30 @@ impl ConfigError {
         Self { path: path.into(), message: message.into() }
     }
 
+    /// `Ok` if `v` is finite and not negative, else an error at `path` naming the value.
+    ///
+    /// # Errors
+    /// As described.
+    pub fn finite_non_negative(path: &str, v: f64) -> Result<(), Self> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(Self::new(path, format!("{v} must be finite and not negative")))
+        }
+    }
+
+    /// `Ok` if `v` is finite and positive, else an error at `path` naming the value.
+    ///
+    /// # Errors
+    /// As described.
+    pub fn finite_positive(path: &str, v: f64) -> Result<(), Self> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(Self::new(path, format!("{v} must be finite and positive")))
+        }
+    }
+
     /// The same error, its path under `prefix` (`prefix.path`, or `prefix` for an empty path).
     #[must_use]
     pub fn under(self, prefix: &str) -> Self {
