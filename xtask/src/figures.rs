@@ -15,7 +15,11 @@ use crate::svg::{Panel, Svg, to_png};
 /// Writes every figure the run supports into `out`.
 pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Result<(), Failure> {
     let (config, world) = (experiment.config(), experiment.world());
-    save(out, "fig12_5", &fig12_5(config, world, &report.snapshots))?;
+    // Fig. 12.5 draws the top level in both focal planes: it needs a top level over the whole
+    // position part of the signal (both cameras' image points).
+    if config.network.levels[0].input == (0..4) {
+        save(out, "fig12_5", &fig12_5(config, world, &report.snapshots))?;
+    }
     if let Some(svg) = fig12_6(config, &report.snapshots) {
         save(out, "fig12_6", &svg)?;
     }
@@ -225,7 +229,7 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
             }
             // As in the seed, each node's sub-lattice drawn schematically at the node: its
             // orientation weights in this camera's plane, shrunk to a small glyph.
-            if snap.som.depth() == 2 && snap.som.spec().levels[1].input.len() == 4 {
+            if snap.som.depth() == 2 && snap.som.spec().levels[1].input == (4..8) {
                 let glyph = 2.0 * half / 45.0;
                 for n in 0..snap.som.node_count(0) {
                     let c = snap.som.weight(0, n);

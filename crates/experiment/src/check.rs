@@ -5,6 +5,9 @@
 use grasp::{GraspStrategy, World};
 use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
 
+use crate::limits::{
+    MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
+};
 use crate::{ExperimentConfig, Task, Training};
 
 /// The controller's checked config, of the task's dimensions.
@@ -83,6 +86,7 @@ impl ExperimentConfig {
     /// # Errors
     /// The first problem, with its field path in the experiment file.
     pub fn check(self) -> Result<Experiment, ConfigError> {
+        check_name(&self.name)?;
         let world = World::new(&self.world)?;
         // The controller's paths are its own; in the file its fields sit under `learner`,
         // beside `network` and `steps`, and its input dimension is the task's.
@@ -100,12 +104,11 @@ impl ExperimentConfig {
             Task::Wrist => Controller::Wrist(params.check().map_err(in_file)?),
             Task::Gripper => Controller::Gripper(params.check().map_err(in_file)?),
         };
+        check_layout(&self)?;
         let l = &self.learner;
-        if !(l.slide.is_finite() && l.slide >= 0.0) {
-            return Err(ConfigError::new(
-                "learner.slide",
-                format!("{} must be finite and not negative", l.slide),
-            ));
+        ConfigError::finite_non_negative("learner.slide", l.slide)?;
+        if self.task == Task::Gripper {
+            check_reach(&self)?;
         }
         if self.task == Task::Wrist && l.slide != 0.0 {
             return Err(ConfigError::new(
@@ -126,6 +129,14 @@ impl ExperimentConfig {
             Some(g) => Some(g.clone().check()?),
             None => None,
         };
+        if let Some(g) = &self.grasp
+            && g.max_moves > MAX_APPROACH_MOVES
+        {
+            return Err(ConfigError::new(
+                "grasp.max_moves",
+                format!("{} is more than the limit of {MAX_APPROACH_MOVES}", g.max_moves),
+            ));
+        }
         let e = &self.evaluation;
         if e.every == 0 {
             return Err(ConfigError::new("evaluation.every", "must be at least 1"));
@@ -133,10 +144,31 @@ impl ExperimentConfig {
         if e.cylinders == 0 {
             return Err(ConfigError::new("evaluation.cylinders", "must be at least 1"));
         }
+        if e.cylinders > MAX_TEST_CYLINDERS {
+            return Err(ConfigError::new(
+                "evaluation.cylinders",
+                format!("{} is more than the limit of {MAX_TEST_CYLINDERS}", e.cylinders),
+            ));
+        }
+        if e.corrections > MAX_CORRECTIONS {
+            return Err(ConfigError::new(
+                "evaluation.corrections",
+                format!("{} is more than the limit of {MAX_CORRECTIONS}", e.corrections),
+            ));
+        }
         if e.corrections == 0 {
             return Err(ConfigError::new(
                 "evaluation.corrections",
                 "must be at least 1 (the error is measured after a corrective move)",
+            ));
+        }
+        if self.figures.snapshots.len() > MAX_SNAPSHOTS {
+            return Err(ConfigError::new(
+                "figures.snapshots",
+                format!(
+                    "{} snapshots; at most {MAX_SNAPSHOTS} (each is drawn)",
+                    self.figures.snapshots.len()
+                ),
             ));
         }
         if let Some(i) = self.figures.snapshots.iter().position(|&s| s > self.steps) {
@@ -162,6 +194,83 @@ impl ExperimentConfig {
                 format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
             ));
         }
+        check_cost(&self, self.task.input_dim(), self.task.joints())?;
         Ok(Experiment { config: self, world, controller, grasp })
     }
+}
+
+/// A name becomes a folder name: 1 to [`MAX_NAME_LEN`] letters, digits, `_`, `-` and `.`, not
+/// starting with `.`.
+fn check_name(name: &str) -> Result<(), ConfigError> {
+    let shown: String = name.chars().take(40).collect();
+    let ok = !name.is_empty()
+        && name.len() <= MAX_NAME_LEN
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            "name",
+            format!(
+                "{shown:?}{} must be 1 to {MAX_NAME_LEN} letters, digits, '_', '-' or '.', not starting with '.' (it names the results folder)",
+                if name.chars().count() > 40 { "..." } else { "" }
+            ),
+        ))
+    }
+}
+
+/// Each level's slice lies within one part of the task's signal: the position part (the
+/// images of a point, 0..4) or, with the gripper, the orientation part (4..8).
+fn check_layout(config: &ExperimentConfig) -> Result<(), ConfigError> {
+    for (k, level) in config.network.levels.iter().enumerate() {
+        let r = &level.input;
+        if r.start < 4 && r.end > 4 {
+            return Err(ConfigError::new(
+                format!("network.levels[{k}].input"),
+                format!(
+                    "slice {}..{} mixes the position part 0..4 and the orientation part 4..8 of the signal",
+                    r.start, r.end
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// With the gripper, the wrist lies `centre_offset + slide` from the controlled point: for every
+/// workspace corner some wrist position that far from it must lie within the arm's reach (a
+/// workspace inside the arm's minimum reach, or beyond its maximum, cannot be grasped in any
+/// orientation).
+fn check_reach(config: &ExperimentConfig) -> Result<(), ConfigError> {
+    let links = &config.world.links;
+    let offset = config.world.gripper.centre_offset + config.learner.slide;
+    if offset >= links.max_reach() {
+        return Err(ConfigError::new(
+            "learner.slide",
+            format!(
+                "{} plus the gripper offset {} reaches past the arm's reach {}",
+                config.learner.slide,
+                config.world.gripper.centre_offset,
+                links.max_reach()
+            ),
+        ));
+    }
+    for corner in config.world.workspace.corners() {
+        let d = (corner - links.shoulder).norm();
+        if d - offset > links.max_reach() || d + offset < links.min_reach() {
+            return Err(ConfigError::new(
+                "world.workspace",
+                format!(
+                    "corner ({}, {}, {}) at distance {d} from the shoulder: with the wrist {offset} from the gripper's controlled point (offset plus slide) no orientation brings the wrist within the arm's reach [{}, {}]",
+                    corner.x,
+                    corner.y,
+                    corner.z,
+                    links.min_reach(),
+                    links.max_reach()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

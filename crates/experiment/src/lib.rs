@@ -4,6 +4,7 @@ mod check;
 mod checkpoint;
 mod config;
 mod evaluate;
+pub mod limits;
 mod load;
 mod run;
 mod saved;

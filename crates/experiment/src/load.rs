@@ -53,6 +53,8 @@ impl ExperimentConfig {
     /// # Errors
     /// A [`LoadError`] with the line and column of the parse error.
     pub fn parse(text: &str, path: &Path) -> Result<Self, LoadError> {
+        // A byte-order mark, as some editors write, is not part of the RON text.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         ron::from_str(text).map_err(|e| LoadError {
             path: path.to_owned(),
             position: Some((e.span.start.line, e.span.start.col)),

@@ -31,9 +31,15 @@ pub struct PathCollision {
     pub at: f64,
 }
 
+/// The most postures a path check looks at: a path whose joints change so much that more would
+/// be needed is checked at this many, evenly spaced (the bound keeps a grasp trial's time
+/// bounded whatever a learner does; sensible paths need a few thousand at most).
+pub const MAX_PATH_CHECKS: usize = 20_000;
+
 /// Checks the straight joint-space path from `from` to `to` (excluding `from`, including `to`)
 /// at postures no point of the arm moves more than `resolution` metres between (see
-/// [`Arm::max_displacement`]); the first collision with `obstacle`, if any.
+/// [`Arm::max_displacement`]), at most [`MAX_PATH_CHECKS`] of them; the first collision with
+/// `obstacle`, if any.
 ///
 /// # Panics
 /// If `resolution` is not positive.
@@ -48,7 +54,9 @@ pub fn path_collision(
 ) -> Option<PathCollision> {
     assert!(resolution > 0.0, "path resolution must be positive");
     let delta = to - from;
-    let steps = ((arm.max_displacement(&delta) / resolution).ceil() as usize).max(1);
+    let needed = (arm.max_displacement(&delta) / resolution).ceil();
+    // NaN and infinite changes are checked at the end posture only.
+    let steps = if needed.is_finite() { (needed as usize).clamp(1, MAX_PATH_CHECKS) } else { 1 };
     (1..=steps).find_map(|k| {
         let at = k as f64 / steps as f64;
         arm.collision(&(from + at * delta), obstacle).map(|part| PathCollision { part, at })

@@ -33,6 +33,10 @@ pub struct GraspConfig {
     pub compare_direct: bool,
 }
 
+/// The finest path resolution accepted (10 micrometres): finer paths would need more postures
+/// than [`crate::collision::MAX_PATH_CHECKS`] for ordinary moves.
+pub const MIN_PATH_RESOLUTION: f64 = 1e-5;
+
 /// A checked [`GraspConfig`]: made only by [`GraspConfig::check`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct GraspStrategy {
@@ -64,6 +68,12 @@ impl GraspConfig {
         }
         for (field, v) in [("gain_max", self.gain_max), ("path_resolution", self.path_resolution)] {
             ConfigError::finite_positive(&format!("grasp.{field}"), v)?;
+        }
+        if self.path_resolution < MIN_PATH_RESOLUTION {
+            return Err(ConfigError::new(
+                "grasp.path_resolution",
+                format!("{:e} m is finer than the limit of {MIN_PATH_RESOLUTION} m", self.path_resolution),
+            ));
         }
         if self.gain_base + self.gain_step <= 0.0 {
             return Err(ConfigError::new("grasp.gain_base", "the first approach move has step size 0"));

@@ -125,6 +125,60 @@ impl Default for WorldConfig {
     }
 }
 
+/// Checks that the cameras are distinct and that each sees the whole workspace as an image of
+/// some extent, against which its noise and pixel pitch must be small (the corners are already
+/// known to be in front of both).
+fn check_cameras(config: &WorldConfig, rig: &StereoRig) -> Result<(), ConfigError> {
+    let ws = config.workspace;
+    let [c1, c2] = rig.cameras();
+    let apart = (c1.position() - c2.position()).norm();
+    if apart.is_nan() || apart < 0.01 * ws.length() {
+        return Err(ConfigError::new(
+            "world.cameras[1].position",
+            format!(
+                "{apart} m from camera 1: the cameras must be distinct (at least 1 % of the workspace length apart)"
+            ),
+        ));
+    }
+    for (i, (camera, spec)) in rig.cameras().iter().zip(&config.cameras).enumerate() {
+        let images: Vec<_> = ws.corners().iter().filter_map(|c| camera.project(c).ok()).collect();
+        let (mut lo, mut hi) = (images[0], images[0]);
+        for p in &images {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let extent = (hi - lo).norm();
+        if !(extent.is_finite() && extent >= 1e-6) {
+            return Err(ConfigError::new(
+                format!("world.cameras[{i}]"),
+                format!("the workspace's image is {extent} across: the camera cannot tell its points apart"),
+            ));
+        }
+        if spec.noise_sigma > MAX_NOISE_SHARE * extent {
+            return Err(ConfigError::new(
+                format!("world.cameras[{i}].noise_sigma"),
+                format!(
+                    "{} is more than {MAX_NOISE_SHARE} of the workspace's image extent {extent:.4}",
+                    spec.noise_sigma
+                ),
+            ));
+        }
+        if let Some(pitch) = spec.pixel_pitch
+            && pitch > MAX_NOISE_SHARE * extent
+        {
+            return Err(ConfigError::new(
+                format!("world.cameras[{i}].pixel_pitch"),
+                format!("{pitch} is more than {MAX_NOISE_SHARE} of the workspace's image extent {extent:.4}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest camera noise (standard deviation) or pixel pitch accepted, as a share of the
+/// workspace's image extent in that camera.
+pub const MAX_NOISE_SHARE: f64 = 0.1;
+
 /// The world: both arms, the stereo rig, the workspace and the cylinders' size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct World {
@@ -169,8 +223,11 @@ impl World {
                 ));
             }
         }
-        if ws.length() <= 0.0 {
-            return Err(ConfigError::new("world.workspace", "has no extent"));
+        if let Some(i) = (0..3).find(|&i| ws.max[i] - ws.min[i] <= 0.0) {
+            return Err(ConfigError::new(
+                "world.workspace",
+                format!("has no volume: its {} side is {}", ["x", "y", "z"][i], ws.max[i] - ws.min[i]),
+            ));
         }
         for corner in ws.corners() {
             for (i, cam) in rig.cameras().iter().enumerate() {
@@ -200,6 +257,7 @@ impl World {
                 ));
             }
         }
+        check_cameras(config, &rig)?;
         for (field, v) in [("length", config.cylinder.length), ("radius", config.cylinder.radius)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ConfigError::new(

@@ -111,6 +111,25 @@ pub struct ControllerConfig<const IN: usize, const OUT: usize> {
     initial_posture: SVector<f64, OUT>,
 }
 
+/// The largest initial output, output noise or matrix entry spread accepted: initial states
+/// beyond it leave every gross move far outside any plant's range.
+pub const MAX_INITIAL: f64 = 100.0;
+
+/// A learning rate must stay in `(0, 1]`: above 1 an update overshoots its target.
+fn check_rate(path: &str, rate: Schedule) -> Result<(), ConfigError> {
+    let largest = match rate {
+        Schedule::Constant(v) => v,
+        Schedule::Exponential { start, end } | Schedule::Linear { start, end } => start.max(end),
+    };
+    if largest > 1.0 {
+        return Err(ConfigError::new(
+            path,
+            format!("reaches {largest}: a learning rate above 1 overshoots its target"),
+        ));
+    }
+    Ok(())
+}
+
 impl ControllerParams {
     /// Checks everything, for signals of dimension `IN` and `OUT` joints: steps, the network
     /// (shapes, slices within `IN`, schedules, initial bounds, cut-off), the output rate, the
@@ -138,12 +157,22 @@ impl ControllerParams {
                 ));
             }
         }
+        for (k, level) in self.network.levels.iter().enumerate() {
+            check_rate(&format!("network.levels[{k}].rate"), level.rate)?;
+        }
         let c = self.network.cutoff;
         if !(c.is_finite() && (0.0..1.0).contains(&c)) {
             return Err(ConfigError::new("network.cutoff", format!("{c} must be in [0, 1)")));
         }
         self.output_rate.validate("output_rate")?;
+        check_rate("output_rate", self.output_rate)?;
         ConfigError::finite_positive("delta1", self.delta1)?;
+        if self.delta1 >= 2.0 {
+            return Err(ConfigError::new(
+                "delta1",
+                format!("{} must be below 2: the estimate (12.10) overshoots and diverges", self.delta1),
+            ));
+        }
         ConfigError::finite_non_negative("min_dv_norm2", self.min_dv_norm2)?;
         if self.initial_posture.len() != OUT {
             return Err(ConfigError::new(
@@ -154,11 +183,29 @@ impl ControllerParams {
         if let Some(i) = self.initial_posture.iter().position(|v| !v.is_finite()) {
             return Err(ConfigError::new(format!("initial_posture[{i}]"), "not finite"));
         }
+        if let Some(i) = self.initial_posture.iter().position(|v| v.abs() > MAX_INITIAL) {
+            return Err(ConfigError::new(
+                format!("initial_posture[{i}]"),
+                format!("{:e} is larger than {MAX_INITIAL} in size", self.initial_posture[i]),
+            ));
+        }
         ConfigError::finite_non_negative("posture_noise", self.posture_noise)?;
+        if self.posture_noise > MAX_INITIAL {
+            return Err(ConfigError::new(
+                "posture_noise",
+                format!("{:e} is larger than {MAX_INITIAL}", self.posture_noise),
+            ));
+        }
         if !(self.matrix_std.is_finite() && self.matrix_std > 0.0) {
             return Err(ConfigError::new(
                 "matrix_std",
                 format!("{} must be finite and positive: with A = 0 nothing is learned", self.matrix_std),
+            ));
+        }
+        if self.matrix_std > MAX_INITIAL {
+            return Err(ConfigError::new(
+                "matrix_std",
+                format!("{:e} is larger than {MAX_INITIAL}", self.matrix_std),
             ));
         }
         let initial_posture = SVector::<f64, OUT>::from_column_slice(&self.initial_posture);

@@ -8,7 +8,7 @@ mod maps;
 mod plant;
 mod state;
 
-pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, NetworkParams};
+pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, MAX_INITIAL, NetworkParams};
 pub use error::{ConfigError, InitError, TrialError};
 pub use jacobian::signal_jacobian;
 pub use learner::{INIT_DRAWS, Learner, Trial};
