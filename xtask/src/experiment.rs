@@ -14,7 +14,7 @@ use experiment::{
 };
 
 use crate::Failure;
-use crate::files::write_atomic;
+use crate::files::{Claim, ClaimMode, write_atomic};
 
 /// Name of the checkpoint file in a results folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -93,13 +93,8 @@ impl Run {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("results/{}-seed{}", config.name, config.seed)));
-        if out.exists() && !self.force {
-            return Err(Failure::Input(format!(
-                "{}: results folder exists; pass --force to overwrite",
-                out.display()
-            )));
-        }
-        self.common.execute(&out, &experiment, None)
+        let claim = Claim::new(&out, ClaimMode::New { force: self.force })?;
+        self.common.execute(claim, &out, &experiment, None)
     }
 }
 
@@ -112,14 +107,14 @@ impl Resume {
             .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
         let checked = checkpoint.check().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         let experiment = checked.experiment().clone();
-        self.common.execute(&self.dir, &experiment, Some(checked))
+        let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
+        self.common.execute(claim, &self.dir, &experiment, Some(checked))
     }
 }
 
 impl Common {
     fn options(&self) -> Result<RunOptions, Failure> {
-        let threads =
-            self.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+        let threads = self.threads.unwrap_or(1);
         if threads == 0 {
             return Err(Failure::Input("--threads: must be at least 1".into()));
         }
@@ -133,23 +128,32 @@ impl Common {
     /// Ctrl-C, the results at the end (and the checkpoint removed).
     fn execute(
         &self,
+        mut claim: Claim,
         out: &Path,
         experiment: &Experiment,
         from: Option<experiment::CheckedCheckpoint>,
     ) -> Result<(), Failure> {
         let config = experiment.config();
         let options = self.options()?;
-        std::fs::create_dir_all(out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
-        let interrupted = Arc::new(AtomicBool::new(false));
+        // SIGINT (Ctrl-C) and SIGTERM each raise a flag of their own; the run stops at the next
+        // step with a checkpoint and exits with 128 plus the signal's number.
+        let (sigint, sigterm) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
+        // A second signal while the first is being honoured ends the process at once.
+        for (signal, flag) in
+            [(signal_hook::consts::SIGINT, &sigint), (signal_hook::consts::SIGTERM, &sigterm)]
         {
-            let flag = Arc::clone(&interrupted);
-            // A second handler cannot be installed in the same process; the first one serves.
-            let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+            let failed = |e: std::io::Error| Failure::Other(format!("signal handler: {e}"));
+            signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(flag))
+                .map_err(failed)?;
+            signal_hook::flag::register(signal, Arc::clone(flag)).map_err(failed)?;
         }
+        let interrupted = |_: ()| sigint.load(Ordering::SeqCst) || sigterm.load(Ordering::SeqCst);
         let progress = std::io::stderr().is_terminal();
         let start = Instant::now();
         let mut last_drawn = Instant::now();
         let mut write_error = None;
+        // A folder that holds a checkpoint is kept whatever happens next.
+        let kept_checkpoint = std::cell::Cell::new(false);
         let mut observer = |event: Event<'_>| match event {
             Event::Step(step, steps) => {
                 if progress && (last_drawn.elapsed().as_millis() > 100 || step == steps) {
@@ -162,13 +166,14 @@ impl Common {
                     }
                     let _ = std::io::stderr().flush();
                 }
-                if interrupted.load(Ordering::SeqCst) || self.stop_at_step == Some(step) {
+                if interrupted(()) || self.stop_at_step == Some(step) {
                     Control::Stop
                 } else {
                     Control::Continue
                 }
             }
             Event::Checkpoint(cp) => {
+                kept_checkpoint.set(true);
                 if let Err(e) = save_checkpoint(out, cp) {
                     write_error = Some(e);
                     return Control::Stop;
@@ -176,12 +181,22 @@ impl Common {
                 Control::Continue
             }
             Event::Evaluated(_) => Control::Continue,
+            Event::Phase(_) => {
+                if interrupted(()) {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            }
         };
         let outcome = match from {
             None => experiment::run_with_options(experiment, &options, &mut observer),
             Some(cp) => experiment::resume(cp, &options, &mut observer),
+        };
+        if kept_checkpoint.get() {
+            claim.keep();
         }
-        .map_err(|e| match e {
+        let outcome = outcome.map_err(|e| match e {
             RunError::Options(_) | RunError::State(_) => Failure::Input(e.to_string()),
             _ => Failure::Other(e.to_string()),
         })?;
@@ -192,6 +207,7 @@ impl Common {
         match outcome {
             Outcome::Stopped(cp) => {
                 save_checkpoint(out, &cp)?;
+                claim.keep();
                 if progress {
                     eprintln!();
                 }
@@ -202,9 +218,14 @@ impl Common {
                     out.join(CHECKPOINT_FILE).display(),
                     out.display()
                 );
-                Err(Failure::Interrupted)
+                Err(Failure::Interrupted(if sigterm.load(Ordering::SeqCst) {
+                    signal_hook::consts::SIGTERM
+                } else {
+                    signal_hook::consts::SIGINT
+                }))
             }
             Outcome::Finished(report) => {
+                claim.keep();
                 write_atomic(&out.join("metrics.csv"), metrics_csv(&report).as_bytes())?;
                 write_atomic(
                     &out.join("summary.json"),

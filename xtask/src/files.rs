@@ -1,15 +1,155 @@
-//! Writing results: atomically (temporary file, then rename), so that an interrupted run never
-//! leaves a truncated file.
+//! Writing results: a results folder claimed by one run at a time, and files written
+//! atomically (a temporary file of a name no other writer uses, flushed to disk, then renamed),
+//! so that an interrupted run never leaves a truncated file and two runs never mix theirs.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::Failure;
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it into place.
+/// Name of the lock file a run holds in its results folder.
+pub const LOCK_FILE: &str = ".lock";
+
+/// Writes `bytes` to a temporary file beside `path`, flushes it to disk, renames it into place
+/// and flushes the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| Failure::Other(format!("{}: {e}", tmp.display())))?;
-    std::fs::rename(&tmp, path).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let fail = |p: &Path, e: std::io::Error| Failure::Other(format!("{}: {e}", p.display()));
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(&tmp, e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(path, e)
+    })?;
+    // The rename itself is durable once the folder is flushed (not every system can open one).
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// How a run takes its results folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClaimMode {
+    /// A new run: the folder must not exist, unless `force`, which empties it.
+    New {
+        /// Replace an existing folder's contents.
+        force: bool,
+    },
+    /// A resumed run: the folder exists and keeps its contents.
+    Resume,
+}
+
+/// A results folder held by this run: created atomically (or, with `--force`, emptied) and
+/// locked by a file created atomically, so that of two runs into one folder one wins and the
+/// other is refused. Dropped, it releases the lock, and removes a folder it created for a run
+/// that wrote nothing worth keeping.
+#[derive(Debug)]
+pub struct Claim {
+    dir: PathBuf,
+    created: bool,
+    keep: bool,
+}
+
+impl Claim {
+    /// Claims `dir`.
+    ///
+    /// # Errors
+    /// [`Failure::Input`] if the folder exists (a new run without `force`), does not exist (a
+    /// resumed run), or another run holds its lock; [`Failure::Other`] if it cannot be made.
+    pub fn new(dir: &Path, mode: ClaimMode) -> Result<Self, Failure> {
+        let fail = |e: std::io::Error| Failure::Other(format!("{}: {e}", dir.display()));
+        let mut created = false;
+        match mode {
+            ClaimMode::New { force } => {
+                if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(parent).map_err(fail)?;
+                }
+                match std::fs::create_dir(dir) {
+                    Ok(()) => created = true,
+                    Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                        if !force {
+                            return Err(Failure::Input(format!(
+                                "{}: results folder exists; pass --force to overwrite",
+                                dir.display()
+                            )));
+                        }
+                        if !dir.is_dir() {
+                            return Err(Failure::Input(format!(
+                                "{}: exists and is not a folder",
+                                dir.display()
+                            )));
+                        }
+                    }
+                    Err(e) => return Err(fail(e)),
+                }
+            }
+            ClaimMode::Resume => {
+                if !dir.is_dir() {
+                    return Err(Failure::Input(format!("{}: not a results folder", dir.display())));
+                }
+            }
+        }
+        let lock = dir.join(LOCK_FILE);
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(&lock) {
+            Ok(mut f) => {
+                let _ = writeln!(f, "{}", std::process::id());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                return Err(Failure::Input(format!(
+                    "{}: another run is using this folder (remove {} if none is)",
+                    dir.display(),
+                    lock.display()
+                )));
+            }
+            Err(e) => return Err(fail(e)),
+        }
+        let claim = Self { dir: dir.to_owned(), created, keep: false };
+        if mode == (ClaimMode::New { force: true }) && !created {
+            claim.empty()?;
+        }
+        Ok(claim)
+    }
+
+    /// Removes everything in the folder but the lock: `--force` replaces an old run whole.
+    fn empty(&self) -> Result<(), Failure> {
+        let fail = |p: &Path, e: std::io::Error| Failure::Other(format!("{}: {e}", p.display()));
+        for entry in std::fs::read_dir(&self.dir).map_err(|e| fail(&self.dir, e))? {
+            let path = entry.map_err(|e| fail(&self.dir, e))?.path();
+            if path.file_name().is_some_and(|n| n == LOCK_FILE) {
+                continue;
+            }
+            if path.is_dir() {
+                std::fs::remove_dir_all(&path).map_err(|e| fail(&path, e))?;
+            } else {
+                std::fs::remove_file(&path).map_err(|e| fail(&path, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Keeps the folder when the claim ends (results or a checkpoint were written).
+    pub fn keep(&mut self) {
+        self.keep = true;
+    }
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(self.dir.join(LOCK_FILE));
+        if self.created && !self.keep {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
 }

@@ -66,8 +66,9 @@ pub enum Failure {
     Input(String),
     /// Anything else (files, numerics): exit code 1.
     Other(String),
-    /// Stopped by Ctrl-C with a checkpoint saved (already reported): exit code 130.
-    Interrupted,
+    /// Stopped by a signal with a checkpoint saved (already reported): exit code 128 plus the
+    /// signal's number (130 for SIGINT, Ctrl-C; 143 for SIGTERM).
+    Interrupted(i32),
 }
 
 fn main() -> ExitCode {
@@ -88,6 +89,6 @@ fn main() -> ExitCode {
             eprintln!("error: {message}");
             ExitCode::FAILURE
         }
-        Err(Failure::Interrupted) => ExitCode::from(130),
+        Err(Failure::Interrupted(signal)) => ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)),
     }
 }

@@ -126,6 +126,9 @@ pub enum Event<'a> {
     Evaluated(&'a Evaluation),
     /// A checkpoint, offered every [`RunOptions::checkpoint_every`] steps.
     Checkpoint(&'a Checkpoint),
+    /// Training is done and a later phase (named) begins. Answering [`Control::Stop`] stops
+    /// the run with the checkpoint at the end of training.
+    Phase(&'a str),
 }
 
 /// The observer's answer: go on, or stop at a checkpoint.
@@ -240,11 +243,14 @@ fn drive(
                     })?
                 }
             };
-            let (mut report, learner) = match trained {
-                Trained::Finished(report, learner) => (report, learner),
+            let (mut report, learner, end) = match trained {
+                Trained::Finished(report, learner, end) => (report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
             if let Some(strategy) = experiment.grasp() {
+                if observer(Event::Phase("grasp tests")) == Control::Stop {
+                    return Ok(Outcome::Stopped(end));
+                }
                 let tests = test_set(experiment);
                 let result = |learner: &Learner<8, 5>, approach, network: Evaluation| {
                     let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
@@ -264,6 +270,11 @@ fn drive(
                 };
                 report.grasps.push(result(&learner, Approach::SlidOut, report.last().clone()));
                 if strategy.config().compare_direct {
+                    if observer(Event::Phase("the direct approach's training and grasp tests"))
+                        == Control::Stop
+                    {
+                        return Ok(Outcome::Stopped(end));
+                    }
                     // The comparison network learns the gripper centre itself by reaching, with
                     // the same controller; it trains to the end and is not checkpointed (it takes
                     // as long as the main run and is deterministic).
@@ -274,11 +285,17 @@ fn drive(
                         pool: pool.as_ref(),
                         snapshots: vec![config.steps],
                     };
-                    let done = train(&direct, None, None, &mut |_| Control::Continue, &mut |l, c, rng| {
-                        l.train_step(&centre, c, rng)
-                    })?;
-                    let Trained::Finished(direct_report, direct_learner) = done else {
-                        unreachable!("the comparison run is never stopped")
+                    // Its steps are not the run's: the observer is asked, every step, whether
+                    // the phase goes on.
+                    let phase = "the direct approach's training";
+                    let mut ask = |e: Event<'_>| match e {
+                        Event::Step(..) => observer(Event::Phase(phase)),
+                        _ => Control::Continue,
+                    };
+                    let done =
+                        train(&direct, None, None, &mut ask, &mut |l, c, rng| l.train_step(&centre, c, rng))?;
+                    let Trained::Finished(direct_report, direct_learner, _) = done else {
+                        return Ok(Outcome::Stopped(end));
                     };
                     report.grasps.push(result(
                         &direct_learner,
@@ -293,7 +310,7 @@ fn drive(
             let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
             let setup = Training { experiment, controller, plant: &plant, pool: pool.as_ref(), snapshots };
             match train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&plant, c, rng))? {
-                Trained::Finished(report, _) => Ok(Outcome::Finished(report)),
+                Trained::Finished(report, _, _) => Ok(Outcome::Finished(report)),
                 Trained::Stopped(cp) => Ok(Outcome::Stopped(cp)),
             }
         }

@@ -30,7 +30,9 @@ pub(crate) struct Training<'a, const IN: usize, const OUT: usize, P> {
 }
 
 pub(crate) enum Trained<const IN: usize, const OUT: usize> {
-    Finished(RunReport, Box<Learner<IN, OUT>>),
+    /// Training done: the report, the learner, and a checkpoint at the end, from which a run
+    /// stopped in a later phase resumes.
+    Finished(RunReport, Box<Learner<IN, OUT>>, Box<Checkpoint>),
     Stopped(Box<Checkpoint>),
 }
 
@@ -138,6 +140,7 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
             }
         }
     }
+    let end = Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row));
     report.learner = Some(learner.state());
-    Ok(Trained::Finished(report, Box::new(learner)))
+    Ok(Trained::Finished(report, Box::new(learner), end))
 }

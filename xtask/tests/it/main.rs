@@ -130,7 +130,16 @@ fn a_run_stopped_and_resumed_writes_the_same_metrics() {
 
 #[test]
 fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
-    let tmp = TempDir::new("ctrlc");
+    interrupted_run_resumes(nix::sys::signal::Signal::SIGINT, 130);
+}
+
+#[test]
+fn sigterm_saves_a_checkpoint_and_the_run_resumes() {
+    interrupted_run_resumes(nix::sys::signal::Signal::SIGTERM, 143);
+}
+
+fn interrupted_run_resumes(signal: nix::sys::signal::Signal, code: i32) {
+    let tmp = TempDir::new(&format!("signal{code}"));
     let out = tmp.path("long");
     // Long enough (a few seconds) to be interrupted in the middle.
     let child = Command::new(env!("CARGO_BIN_EXE_xtask"))
@@ -159,9 +168,10 @@ fn ctrl_c_saves_a_checkpoint_and_the_run_resumes() {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     let pid = nix::unistd::Pid::from_raw(i32::try_from(child.id()).unwrap());
-    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
+    nix::sys::signal::kill(pid, signal).unwrap();
     let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(code), "{}", stderr(&o));
+    assert!(!Path::new(&out).join(".lock").exists(), "the lock is released");
     let text = std::fs::read_to_string(Path::new(&out).join("checkpoint.json")).unwrap();
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
     let step = cp["learner"]["step"].as_u64().unwrap();
@@ -270,4 +280,84 @@ fn analyse_reports_every_leaf_of_a_trained_learner() {
     let o = xtask(&["analyse", &tmp.path("nothing-here")]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("not a results folder"), "{}", stderr(&o));
+}
+
+#[test]
+fn of_two_runs_into_one_folder_one_wins_and_nothing_mixes() {
+    let tmp = TempDir::new("race");
+    let spawn = |seed: &str, out: &str, force: bool| {
+        let mut args = vec![
+            "run",
+            "configs/chapter12.ron",
+            "--steps",
+            "300",
+            "--no-figures",
+            "--seed",
+            seed,
+            "--out",
+            out,
+        ];
+        if force {
+            args.push("--force");
+        }
+        Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(&args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    // The metrics each seed gives on its own.
+    let mut reference = Vec::new();
+    for seed in ["1", "2"] {
+        let out = tmp.path(&format!("ref{seed}"));
+        assert!(spawn(seed, &out, false).wait().unwrap().success());
+        reference.push(std::fs::read(Path::new(&out).join("metrics.csv")).unwrap());
+    }
+    for (round, force) in [false, true].into_iter().cycle().take(10).enumerate() {
+        let out = tmp.path(&format!("race{round}"));
+        if force {
+            std::fs::create_dir_all(&out).unwrap();
+        }
+        let (a, b) = (spawn("1", &out, force), spawn("2", &out, force));
+        let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+        let codes = [a.status.code(), b.status.code()];
+        // Both may succeed when one finishes before the other claims the folder with --force.
+        let winners: Vec<usize> = (0..2).filter(|&i| codes[i] == Some(0)).collect();
+        assert!(!winners.is_empty(), "round {round}: {codes:?}");
+        for (i, o) in [&a, &b].iter().enumerate() {
+            if codes[i] != Some(0) {
+                assert_eq!(codes[i], Some(2), "round {round}: {}", stderr(o));
+                let e = stderr(o);
+                assert!(
+                    e.contains("results folder exists") || e.contains("another run is using this folder"),
+                    "{e}"
+                );
+            }
+        }
+        let metrics = std::fs::read(Path::new(&out).join("metrics.csv")).unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(Path::new(&out).join("summary.json")).unwrap()).unwrap();
+        let seed = summary["seed"].as_u64().unwrap() as usize;
+        assert_eq!(metrics, reference[seed - 1], "round {round}: summary of seed {seed}, metrics of another");
+        assert!(!Path::new(&out).join(".lock").exists());
+    }
+}
+
+#[test]
+fn force_replaces_the_old_run_whole() {
+    let tmp = TempDir::new("force");
+    let out = tmp.path("r");
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "200", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(Path::new(&out).join("fig12_7.png").is_file());
+    let o =
+        xtask(&["run", "configs/chapter12.ron", "--steps", "200", "--no-figures", "--force", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!Path::new(&out).join("fig12_7.png").exists(), "the old run's figures are gone");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp") && n != ".lock"), "{names:?}");
 }
