@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use experiment::{
     Checkpoint, Control, Event, Experiment, ExperimentConfig, LoadError, Outcome, RunError, RunOptions,
-    RunReport,
+    RunReport, StoredOptions,
 };
 
 use crate::Failure;
@@ -113,15 +113,16 @@ impl Resume {
 }
 
 impl Common {
-    fn options(&self) -> Result<RunOptions, Failure> {
-        let threads = self.threads.unwrap_or(1);
+    fn options(&self, resumed: Option<StoredOptions>) -> Result<RunOptions, Failure> {
+        let threads = self.threads.or(resumed.map(|o| o.threads)).unwrap_or(1);
         if threads == 0 {
             return Err(Failure::Input("--threads: must be at least 1".into()));
         }
         if self.checkpoint_every == Some(0) {
             return Err(Failure::Input("--checkpoint-every: must be at least 1".into()));
         }
-        Ok(RunOptions { threads, checkpoint_every: self.checkpoint_every })
+        let checkpoint_every = self.checkpoint_every.or(resumed.and_then(|o| o.checkpoint_every));
+        Ok(RunOptions { threads, checkpoint_every })
     }
 
     /// Runs (or resumes) into `out`: checkpoints as asked, a checkpoint and exit code 130 on
@@ -134,7 +135,15 @@ impl Common {
         from: Option<experiment::CheckedCheckpoint>,
     ) -> Result<(), Failure> {
         let config = experiment.config();
-        let options = self.options()?;
+        // A resumed run goes on with the options it was started with, unless given again.
+        let resumed = from.as_ref().and_then(|c| c.checkpoint().options);
+        let options = self.options(resumed)?;
+        let no_figures = self.no_figures || resumed.is_some_and(|o| o.no_figures);
+        let stored = StoredOptions {
+            threads: options.threads,
+            checkpoint_every: options.checkpoint_every,
+            no_figures,
+        };
         // SIGINT (Ctrl-C) and SIGTERM each raise a flag of their own; the run stops at the next
         // step with a checkpoint and exits with 128 plus the signal's number.
         let (sigint, sigterm) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
@@ -174,7 +183,7 @@ impl Common {
             }
             Event::Checkpoint(cp) => {
                 kept_checkpoint.set(true);
-                if let Err(e) = save_checkpoint(out, cp) {
+                if let Err(e) = save_checkpoint(out, cp, stored) {
                     write_error = Some(e);
                     return Control::Stop;
                 }
@@ -206,7 +215,7 @@ impl Common {
         let wall = start.elapsed().as_secs_f64();
         match outcome {
             Outcome::Stopped(cp) => {
-                save_checkpoint(out, &cp)?;
+                save_checkpoint(out, &cp, stored)?;
                 claim.keep();
                 if progress {
                     eprintln!();
@@ -237,7 +246,7 @@ impl Common {
                         .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?;
                     write_atomic(&out.join(LEARNER_FILE), text.as_bytes())?;
                 }
-                if !self.no_figures {
+                if !no_figures {
                     crate::figures::write_all(out, experiment, &report)?;
                 }
                 let cp = out.join(CHECKPOINT_FILE);
@@ -273,9 +282,11 @@ impl Common {
     }
 }
 
-/// Writes the checkpoint and the metrics so far, each atomically.
-fn save_checkpoint(out: &Path, cp: &Checkpoint) -> Result<(), Failure> {
-    let text = serde_json::to_string(cp).map_err(|e| Failure::Other(format!("checkpoint: {e}")))?;
+/// Writes the checkpoint, sealed and with the run's options, and the metrics so far, each
+/// atomically.
+fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Result<(), Failure> {
+    let sealed = Checkpoint { options: Some(options), ..cp.clone() }.sealed();
+    let text = serde_json::to_string(&sealed).map_err(|e| Failure::Other(format!("checkpoint: {e}")))?;
     write_atomic(&out.join(CHECKPOINT_FILE), text.as_bytes())?;
     let partial = RunReport {
         evaluations: cp.evaluations.clone(),

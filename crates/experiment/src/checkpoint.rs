@@ -9,8 +9,43 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Evaluation, Experiment, ExperimentConfig, Snapshot};
 
-/// The checkpoint format this crate writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// The checkpoint format this crate writes and reads (2: sealed, with the run's options).
+pub const CHECKPOINT_VERSION: u32 = 2;
+
+/// 64-bit FNV-1a of `bytes`, as 16 hex digits: a checksum against damage and edits.
+#[must_use]
+pub fn fnv1a(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The options a run was started with, kept in its checkpoints so that a resumed run goes on
+/// with them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StoredOptions {
+    /// Threads for the tests.
+    pub threads: usize,
+    /// Checkpoints every this many steps.
+    pub checkpoint_every: Option<usize>,
+    /// Whether the figures are left out.
+    pub no_figures: bool,
+}
+
+/// What makes a checkpoint tamper-evident: the hash of its config and the checksum of all its
+/// content (both FNV-1a over the content's RON text, the seal left out).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Seal {
+    /// Hash of the config.
+    pub config_hash: String,
+    /// Checksum of the whole checkpoint.
+    pub checksum: String,
+}
 
 /// The exact position of a ChaCha8 generator: seed, stream and word position.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -62,6 +97,12 @@ pub struct Checkpoint {
     pub skipped_steps: usize,
     /// Of which in a row just before the checkpoint.
     pub unseen_in_a_row: usize,
+    /// The options the run was started with (set by the caller that writes the checkpoint).
+    #[serde(default)]
+    pub options: Option<StoredOptions>,
+    /// The seal, made by [`Checkpoint::sealed`] and verified by [`Checkpoint::check`].
+    #[serde(default)]
+    pub seal: Option<Seal>,
 }
 
 /// A checkpoint whose version and config have been checked: what [`crate::resume`] takes.
@@ -86,6 +127,24 @@ impl CheckedCheckpoint {
 }
 
 impl Checkpoint {
+    /// The seal of this checkpoint's content as it stands.
+    fn compute_seal(&self) -> Seal {
+        let unsealed = Self { seal: None, ..self.clone() };
+        let text = |v: &dyn erased::Ron| v.ron();
+        Seal {
+            config_hash: fnv1a(text(&self.config).as_bytes()),
+            checksum: fnv1a(text(&unsealed).as_bytes()),
+        }
+    }
+
+    /// The checkpoint with its seal set (for writing).
+    #[must_use]
+    pub fn sealed(mut self) -> Self {
+        self.seal = None;
+        self.seal = Some(self.compute_seal());
+        self
+    }
+
     /// Checks the version and the config (the learned state is checked against the config
     /// when the run resumes).
     ///
@@ -101,7 +160,43 @@ impl Checkpoint {
                 ),
             ));
         }
+        let Some(seal) = &self.seal else {
+            return Err(ConfigError::new("seal", "missing: the checkpoint was not written by a run"));
+        };
+        let expected = self.compute_seal();
+        if seal.config_hash != expected.config_hash {
+            return Err(ConfigError::new(
+                "config",
+                format!(
+                    "does not match the checkpoint's config hash ({} against {}): the checkpoint was edited or damaged",
+                    expected.config_hash, seal.config_hash
+                ),
+            ));
+        }
+        if seal.checksum != expected.checksum {
+            return Err(ConfigError::new(
+                "seal.checksum",
+                format!(
+                    "{} does not match the content ({}): the checkpoint was edited or damaged",
+                    seal.checksum, expected.checksum
+                ),
+            ));
+        }
         let experiment = self.config.clone().check().map_err(|e| e.under("config"))?;
         Ok(CheckedCheckpoint { experiment, checkpoint: self })
+    }
+}
+
+/// RON text of a value (for the seal: RON prints every `f64` so that it reads back to the same
+/// value, so a checkpoint read from JSON prints the same text again).
+mod erased {
+    pub(super) trait Ron {
+        fn ron(&self) -> String;
+    }
+
+    impl<T: serde::Serialize> Ron for T {
+        fn ron(&self) -> String {
+            ron::to_string(self).unwrap_or_default()
+        }
     }
 }

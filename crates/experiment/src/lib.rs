@@ -11,7 +11,9 @@ mod saved;
 mod train;
 
 pub use check::{Controller, Experiment};
-pub use checkpoint::{CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState};
+pub use checkpoint::{
+    CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState, Seal, StoredOptions, fnv1a,
+};
 pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Task, Training};
 pub use evaluate::{Evaluation, evaluate, test_set};
 pub use load::LoadError;

@@ -249,7 +249,7 @@ fn drive(
             };
             if let Some(strategy) = experiment.grasp() {
                 if observer(Event::Phase("grasp tests")) == Control::Stop {
-                    return Ok(Outcome::Stopped(end));
+                    return Ok(Outcome::Stopped(Box::new(end.sealed())));
                 }
                 let tests = test_set(experiment);
                 let result = |learner: &Learner<8, 5>, approach, network: Evaluation| {
@@ -273,7 +273,7 @@ fn drive(
                     if observer(Event::Phase("the direct approach's training and grasp tests"))
                         == Control::Stop
                     {
-                        return Ok(Outcome::Stopped(end));
+                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     }
                     // The comparison network learns the gripper centre itself by reaching, with
                     // the same controller; it trains to the end and is not checkpointed (it takes
@@ -295,7 +295,7 @@ fn drive(
                     let done =
                         train(&direct, None, None, &mut ask, &mut |l, c, rng| l.train_step(&centre, c, rng))?;
                     let Trained::Finished(direct_report, direct_learner, _) = done else {
-                        return Ok(Outcome::Stopped(end));
+                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
                     report.grasps.push(result(
                         &direct_learner,

@@ -30,8 +30,8 @@ pub(crate) struct Training<'a, const IN: usize, const OUT: usize, P> {
 }
 
 pub(crate) enum Trained<const IN: usize, const OUT: usize> {
-    /// Training done: the report, the learner, and a checkpoint at the end, from which a run
-    /// stopped in a later phase resumes.
+    /// Training done: the report, the learner, and a checkpoint at the end (not sealed yet),
+    /// from which a run stopped in a later phase resumes.
     Finished(RunReport, Box<Learner<IN, OUT>>, Box<Checkpoint>),
     Stopped(Box<Checkpoint>),
 }
@@ -111,6 +111,8 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
             snapshots: report.snapshots.clone(),
             skipped_steps: report.skipped_steps,
             unseen_in_a_row: unseen,
+            options: None,
+            seal: None,
         };
     while learner.step() < config.steps {
         let cylinder = world.sample_cylinder(&mut rng);
@@ -133,10 +135,12 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
         snap(&learner, &mut report);
         if step < config.steps {
             if control == Control::Stop {
-                return Ok(Trained::Stopped(Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row))));
+                return Ok(Trained::Stopped(Box::new(
+                    checkpoint(&learner, &rng, &report, unseen_in_a_row).sealed(),
+                )));
             }
             if checkpoint_every.is_some_and(|n| step % n == 0) {
-                observer(Event::Checkpoint(&checkpoint(&learner, &rng, &report, unseen_in_a_row)));
+                observer(Event::Checkpoint(&checkpoint(&learner, &rng, &report, unseen_in_a_row).sealed()));
             }
         }
     }

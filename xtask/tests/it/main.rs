@@ -176,7 +176,8 @@ fn interrupted_run_resumes(signal: nix::sys::signal::Signal, code: i32) {
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
     let step = cp["learner"]["step"].as_u64().unwrap();
     assert!(step > 20_000 && step < 400_000, "stopped at step {step}");
-    assert_eq!(cp["format_version"], 1);
+    assert_eq!(cp["format_version"], 2);
+    assert_eq!(cp["options"]["checkpoint_every"], 20000, "the run's options are kept");
     let o = xtask(&["resume", &out, "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let metrics = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
@@ -206,14 +207,29 @@ fn a_damaged_checkpoint_is_refused() {
     let o = xtask(&["resume", &dir]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("checkpoint.json:1:"), "{}", stderr(&o));
-    std::fs::write(&path, text.replacen("\"format_version\":1", "\"format_version\":7", 1)).unwrap();
+    // Any edit is refused: the step, a weight, the config, the version.
+    let edits = [
+        ("\"step\":20}", "\"step\":19}", "edited or damaged"),
+        ("\"seed\":1,", "\"seed\":2,", "edited or damaged"),
+        (
+            "\"format_version\":2",
+            "\"format_version\":7",
+            "format_version: 7 is not the supported checkpoint version 2",
+        ),
+        ("\"word_pos\":[", "\"word_pos\":[1", "edited or damaged"),
+    ];
+    for (from, to, why) in edits {
+        assert!(text.contains(from), "{from} in the checkpoint");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let o = xtask(&["resume", &dir]);
+        assert_eq!(o.status.code(), Some(2), "{from} -> {to}: {}", stderr(&o));
+        assert!(stderr(&o).contains(why), "{from} -> {to}: {}", stderr(&o));
+    }
+    // Intact, it resumes, with the options it was started with (no figures).
+    std::fs::write(&path, &text).unwrap();
     let o = xtask(&["resume", &dir]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("format_version: 7 is not the supported checkpoint version 1"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!Path::new(&dir).join("fig12_7.svg").exists(), "--no-figures was kept");
 }
 
 #[test]

@@ -97,7 +97,8 @@ fn bad_checkpoints_are_refused() {
     else {
         panic!("expected a stop")
     };
-    // Refused by the check (the version, the config) or on resuming (the learned state).
+    // Refused by the check (the seal, the version, the config) or on resuming (the learned
+    // state). Edits are re-sealed to reach the checks behind the seal.
     let refused = |cp: Checkpoint| match cp.check() {
         Err(e) => e.path,
         Ok(checked) => match resume(checked, &options, &mut |_| Control::Continue).unwrap_err() {
@@ -105,24 +106,31 @@ fn bad_checkpoints_are_refused() {
             other => panic!("{other}"),
         },
     };
+    let mut edited = (*cp).clone();
+    edited.learner.step = 50;
+    assert_eq!(refused(edited), "seal.checksum", "an edit without a new seal");
+    let mut edited = (*cp).clone();
+    edited.config.seed += 1;
+    assert_eq!(refused(edited), "config", "an edited config");
+    assert_eq!(refused(Checkpoint { seal: None, ..(*cp).clone() }), "seal");
     let mut wrong = (*cp).clone();
     wrong.format_version = 99;
-    assert_eq!(refused(wrong), "format_version");
+    assert_eq!(refused(wrong.sealed()), "format_version");
     let mut wrong = (*cp).clone();
     wrong.config.steps = 0;
-    assert_eq!(refused(wrong), "config.steps");
+    assert_eq!(refused(wrong.sealed()), "config.steps");
     let mut wrong = (*cp).clone();
     wrong.config.network.levels[1].shape = vec![4, 4];
-    assert_eq!(refused(wrong), "learner.som");
+    assert_eq!(refused(wrong.sealed()), "learner.som");
     let mut wrong = (*cp).clone();
     wrong.learner.phi.pop();
-    assert_eq!(refused(wrong), "learner");
+    assert_eq!(refused(wrong.sealed()), "learner");
     let mut wrong = (*cp).clone();
     wrong.learner.matrices[7] = f64::NAN;
-    assert_eq!(refused(wrong), "learner");
+    assert_eq!(refused(wrong.sealed()), "learner");
     let mut wrong = *cp;
     wrong.learner.step = 101;
-    assert_eq!(refused(wrong), "learner.step");
+    assert_eq!(refused(wrong.sealed()), "learner.step");
 }
 
 #[test]
