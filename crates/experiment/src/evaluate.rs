@@ -10,26 +10,62 @@ use rand::rngs::ChaCha8Rng;
 
 use crate::{EvaluationConfig, Experiment};
 
-/// The mean errors of one test over the fixed test set.
+/// The mean errors of one test over the fixed test set. A test in which no trial could be
+/// carried out has NaN means; they are saved as `null` and read back as NaN, so that no
+/// non-finite number reaches a checkpoint's JSON.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Evaluation {
     /// Training steps taken before the test.
     pub step: usize,
     /// Mean positioning error after the gross move and the corrections, in metres.
+    #[serde(with = "nan_as_null")]
     pub position_m: f64,
     /// The same in per cent of the workspace length.
+    #[serde(with = "nan_as_null")]
     pub position_pct: f64,
     /// Mean orientation error after the corrections, in degrees (`None` without gripper).
     pub orientation_deg: Option<f64>,
     /// Mean positioning error after the gross move alone, in metres.
+    #[serde(with = "nan_as_null")]
     pub gross_position_m: f64,
     /// Mean orientation error after the gross move alone, in degrees.
     pub gross_orientation_deg: Option<f64>,
     /// Per level, the mean distance of the test signals to their winners' weights.
+    #[serde(with = "nan_as_null::vec")]
     pub quantisation: Vec<f64>,
     /// Test cylinders that could not be carried out (not seen), left out of the means.
     pub failed: usize,
+}
+
+/// Serde for numbers that may be NaN: `null` in the saved form.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub(super) fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() { s.serialize_some(v) } else { s.serialize_none() }
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    pub(super) mod vec {
+        use serde::ser::SerializeSeq;
+        use serde::{Deserialize, Deserializer, Serializer};
+
+        pub(crate) fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            let mut seq = s.serialize_seq(Some(v.len()))?;
+            for x in v {
+                seq.serialize_element(&x.is_finite().then_some(*x))?;
+            }
+            seq.end()
+        }
+
+        pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            Ok(Vec::<Option<f64>>::deserialize(d)?.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+        }
+    }
 }
 
 /// Draws the fixed test set of an experiment.

@@ -205,3 +205,22 @@ fn nan_and_infinity_never_enter_the_network() {
     assert!(learner.train_step(&inner, &c, &mut rng).is_ok());
     assert!(learner.state().phi.iter().chain(&learner.state().matrices).all(|v| v.is_finite()));
 }
+
+#[test]
+fn a_test_with_no_trial_saves_null_and_reads_back_nan() {
+    let e = experiment::Evaluation {
+        step: 3,
+        position_m: f64::NAN,
+        position_pct: f64::NAN,
+        orientation_deg: Some(2.0),
+        gross_position_m: f64::NAN,
+        gross_orientation_deg: None,
+        quantisation: vec![f64::NAN, 0.5],
+        failed: 10,
+    };
+    let text = serde_json::to_string(&e).unwrap();
+    assert!(!text.contains("NaN") && text.contains("null"), "{text}");
+    let back: experiment::Evaluation = serde_json::from_str(&text).unwrap();
+    assert!(back.position_m.is_nan() && back.gross_position_m.is_nan() && back.quantisation[0].is_nan());
+    assert_eq!((back.quantisation[1], back.orientation_deg, back.failed), (0.5, Some(2.0), 10));
+}
