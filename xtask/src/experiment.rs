@@ -69,6 +69,9 @@ struct Common {
     /// Stop as Ctrl-C would after this training step (for tests of resuming).
     #[arg(long, hide = true, value_name = "STEP")]
     stop_at_step: Option<usize>,
+    /// Stop as Ctrl-C would when training is done and a later phase begins (for tests).
+    #[arg(long, hide = true)]
+    stop_at_phase: bool,
 }
 
 impl Run {
@@ -191,7 +194,7 @@ impl Common {
             }
             Event::Evaluated(_) => Control::Continue,
             Event::Phase(_) => {
-                if interrupted(()) {
+                if interrupted(()) || self.stop_at_phase {
                     Control::Stop
                 } else {
                     Control::Continue

@@ -377,3 +377,50 @@ fn force_replaces_the_old_run_whole() {
         .collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp") && n != ".lock"), "{names:?}");
 }
+
+#[test]
+fn a_run_stopped_after_training_resumes_to_the_same_grasps() {
+    let tmp = TempDir::new("phase");
+    let (whole, stopped) = (tmp.path("whole"), tmp.path("stopped"));
+    fn args(out: &str) -> Vec<&str> {
+        vec!["run", "configs/grasp.ron", "--steps", "400", "--no-figures", "--out", out]
+    }
+    let o = xtask(&args(&whole));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut a = args(&stopped);
+    a.push("--stop-at-phase");
+    let o = xtask(&a);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let o = xtask(&["resume", &stopped]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |dir: &str, f: &str| std::fs::read_to_string(Path::new(dir).join(f)).unwrap();
+    assert_eq!(read(&whole, "metrics.csv"), read(&stopped, "metrics.csv"));
+    let grasps = |dir: &str| {
+        let v: serde_json::Value = serde_json::from_str(&read(dir, "summary.json")).unwrap();
+        v["grasps"].clone()
+    };
+    assert_eq!(grasps(&whole), grasps(&stopped));
+}
+
+#[test]
+fn odd_but_valid_configs_run_and_absurd_overrides_are_refused() {
+    let tmp = TempDir::new("odd");
+    // A byte-order mark before the text, and a top level that sees only camera 1's image.
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/chapter12.ron")).unwrap();
+    let odd =
+        format!("\u{feff}{}", text.replacen("input: (start: 0, end: 4),", "input: (start: 0, end: 2),", 1));
+    let file = tmp.path("odd.ron");
+    std::fs::write(&file, odd).unwrap();
+    let out = tmp.path("odd");
+    let o = xtask(&["run", &file, "--steps", "300", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(Path::new(&out).join("fig12_7.svg").is_file());
+    assert!(!Path::new(&out).join("fig12_5.svg").exists(), "no Fig. 12.5 without both image points");
+    // --steps u64::MAX: refused with the estimate, nothing written.
+    let out = tmp.path("forever");
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "18446744073709551615", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("estimated to"), "{}", stderr(&o));
+    assert!(!Path::new(&out).exists());
+}
