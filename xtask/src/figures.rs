@@ -17,10 +17,10 @@ pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Res
     let (config, world) = (experiment.config(), experiment.world());
     // Fig. 12.5 draws the top level in both focal planes: it needs a top level over the whole
     // position part of the signal (both cameras' image points).
-    if config.network.levels[0].input == (0..4) {
+    if config.network.levels[0].input == (0..4) && drawable(report) {
         save(out, "fig12_5", &fig12_5(config, world, &report.snapshots))?;
     }
-    if let Some(svg) = fig12_6(config, &report.snapshots) {
+    if let Some(svg) = fig12_6(config, &report.snapshots).filter(|_| drawable(report)) {
         save(out, "fig12_6", &svg)?;
     }
     save(out, "fig12_7", &fig12_7(config, report))?;
@@ -33,6 +33,19 @@ pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Res
         }
     }
     Ok(())
+}
+
+/// The most units the network figures draw: beyond, a drawing would be a blot that takes long
+/// to rasterise, and the figures are left out.
+const MAX_DRAWN_UNITS: usize = 20_000;
+
+/// Whether Figs. 12.5 and 12.6 stay within [`MAX_DRAWN_UNITS`] (the top level and, drawn at
+/// its nodes, the level below).
+fn drawable(report: &RunReport) -> bool {
+    report.snapshots.first().is_none_or(|s| {
+        let below = if s.som.depth() > 1 { s.som.node_count(1) } else { 0 };
+        s.som.node_count(0) + below <= MAX_DRAWN_UNITS
+    })
 }
 
 /// A stroboscopic rendering of one grasp (Figs. 12.9, 12.10): arm, gripper and cylinder at the

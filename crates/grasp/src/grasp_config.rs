@@ -61,6 +61,16 @@ impl GraspConfig {
         if let Some(i) = self.rest_posture.iter().position(|v| !v.is_finite()) {
             return Err(ConfigError::new(format!("grasp.rest_posture[{i}]"), "not finite"));
         }
+        if let Some(i) = self.rest_posture.iter().position(|v| v.abs() > local_linear_map::MAX_INITIAL) {
+            return Err(ConfigError::new(
+                format!("grasp.rest_posture[{i}]"),
+                format!(
+                    "{:e} is larger than {} in size",
+                    self.rest_posture[i],
+                    local_linear_map::MAX_INITIAL
+                ),
+            ));
+        }
         for (field, v) in
             [("gain_base", self.gain_base), ("gain_step", self.gain_step), ("tolerance", self.tolerance)]
         {

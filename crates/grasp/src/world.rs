@@ -265,6 +265,45 @@ impl World {
                     format!("{v} must be finite and positive"),
                 ));
             }
+            if v > ws.length() {
+                return Err(ConfigError::new(
+                    format!("world.cylinder.{field}"),
+                    format!("{v} is larger than the workspace's length {}", ws.length()),
+                ));
+            }
+        }
+        // A cylinder's ends stick out of the workspace by up to half its length: both cameras
+        // must see them too.
+        let half = 0.5 * config.cylinder.length;
+        for corner in ws.corners() {
+            for (i, cam) in rig.cameras().iter().enumerate() {
+                let depth = cam.depth(&corner) - half;
+                if depth <= stereo::MIN_DEPTH {
+                    return Err(ConfigError::new(
+                        format!("world.cameras[{i}]"),
+                        format!(
+                            "the end of a cylinder at workspace corner ({}, {}, {}) can be behind the camera (depth {depth})",
+                            corner.x, corner.y, corner.z
+                        ),
+                    ));
+                }
+            }
+        }
+        // The gripper is smaller than the arm.
+        let g = &config.gripper;
+        for (field, v) in [
+            ("centre_offset", g.centre_offset),
+            ("light_offset", g.light_offset),
+            ("jaw_end", g.jaw_end),
+            ("jaw_offset", g.jaw_offset),
+            ("finger_radius", g.finger_radius),
+        ] {
+            if v > config.links.max_reach() {
+                return Err(ConfigError::new(
+                    format!("world.gripper.{field}"),
+                    format!("{v} is larger than the arm's reach {}", config.links.max_reach()),
+                ));
+            }
         }
         Ok(Self { arm, wrist_arm, rig, workspace: ws, cylinder: config.cylinder })
     }
