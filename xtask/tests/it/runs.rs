@@ -1,0 +1,113 @@
+//! Runs through the command line: deterministic results, the folder kept, URDF, analysis.
+
+use std::path::Path;
+
+use crate::{TempDir, stderr, xtask};
+
+#[test]
+fn the_same_seed_gives_byte_identical_metrics() {
+    let tmp = TempDir::new("determinism");
+    let (a, b) = (tmp.path("a"), tmp.path("b"));
+    for out in [&a, &b] {
+        let o = xtask(&["run", "configs/chapter12.ron", "--steps", "500", "--seed", "7", "--out", out]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let read = |dir: &str, f: &str| std::fs::read(Path::new(dir).join(f)).unwrap();
+    assert_eq!(read(&a, "metrics.csv"), read(&b, "metrics.csv"));
+    let csv = String::from_utf8(read(&a, "metrics.csv")).unwrap();
+    assert!(csv.starts_with("step,position_m,position_pct,orientation_deg,"));
+    assert_eq!(csv.lines().count(), 1 + 6, "header and tests at steps 0, 100, ..., 500");
+    let summary: serde_json::Value = serde_json::from_slice(&read(&a, "summary.json")).unwrap();
+    assert_eq!(summary["seed"], 7);
+    assert!(summary["final"]["position_m"].as_f64().unwrap() > 0.0);
+    assert!(summary["wall_time_s"].as_f64().is_some());
+    for fig in ["fig12_5", "fig12_6", "fig12_7"] {
+        for ext in ["svg", "png"] {
+            assert!(Path::new(&a).join(format!("{fig}.{ext}")).is_file(), "{fig}.{ext}");
+        }
+    }
+}
+
+#[test]
+fn an_existing_results_folder_is_not_overwritten() {
+    let tmp = TempDir::new("exists");
+    let out = tmp.path("r");
+    std::fs::create_dir_all(&out).unwrap();
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "10", "--out", &out, "--no-figures"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert!(std::fs::read_dir(&out).unwrap().next().is_none(), "nothing written");
+    let o =
+        xtask(&["run", "configs/chapter12.ron", "--steps", "10", "--out", &out, "--no-figures", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// The corpus of malformed experiment files in `tests/data/invalid-configs/`: each file's first
+/// line says what the error must read after the file's path. Every one exits with code 2 and
+/// writes nothing.
+
+#[test]
+fn urdf_is_written() {
+    let tmp = TempDir::new("urdf");
+    let out = tmp.path("arm.urdf");
+    let o = xtask(&["urdf", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains(r#"<joint name="beta2" type="revolute">"#));
+}
+
+#[test]
+fn analyse_reports_every_leaf_of_a_trained_learner() {
+    let tmp = TempDir::new("analyse");
+    let out = tmp.path("run");
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "2000", "--no-figures", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(Path::new(&out).join("learner.json").is_file());
+    let o = xtask(&["analyse", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("504 leaves analysed"), "{table}");
+    for row in ["cond(A)", "cond(A J)", "|A - J+| / |J+|", "rho(I - A J)", "eig(A J): real part"] {
+        assert!(table.contains(row), "{row} missing:\n{table}");
+    }
+    for f in ["analysis.txt", "analysis.csv", "analysis.json", "analysis.svg", "analysis.png"] {
+        assert!(Path::new(&out).join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(Path::new(&out).join("analysis.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 504);
+    // Trained, most local maps contract: the eigenvalues of A J gather near 1.
+    let leaves: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("analysis.json")).unwrap())
+            .unwrap();
+    let rho: Vec<f64> =
+        leaves.as_array().unwrap().iter().map(|l| l["contraction"].as_f64().unwrap()).collect();
+    let contracting = rho.iter().filter(|&&r| r < 1.0).count();
+    assert!(contracting > 400, "{contracting} of 504 leaves contract");
+    // The wins of the leaves add up to the test set.
+    let wins: u64 = leaves.as_array().unwrap().iter().map(|l| l["wins"].as_u64().unwrap()).sum();
+    assert_eq!(wins, 1000);
+    // A checkpoint serves as well.
+    let stopped = tmp.path("stopped");
+    let o = xtask(&[
+        "run",
+        "configs/chapter12.ron",
+        "--steps",
+        "2000",
+        "--stop-at-step",
+        "700",
+        "--out",
+        &stopped,
+    ]);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let o = xtask(&["analyse", &stopped]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("504 leaves analysed"));
+    // A folder with neither, or no folder, is refused with exit code 2.
+    std::fs::create_dir_all(tmp.path("empty")).unwrap();
+    let o = xtask(&["analyse", &tmp.path("empty")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds neither learner.json nor checkpoint.json"), "{}", stderr(&o));
+    let o = xtask(&["analyse", &tmp.path("nothing-here")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a results folder"), "{}", stderr(&o));
+}
