@@ -160,6 +160,13 @@ impl Common {
             signal_hook::flag::register(signal, Arc::clone(flag)).map_err(failed)?;
         }
         let interrupted = |_: ()| sigint.load(Ordering::SeqCst) || sigterm.load(Ordering::SeqCst);
+        let signal = || {
+            if sigterm.load(Ordering::SeqCst) {
+                signal_hook::consts::SIGTERM
+            } else {
+                signal_hook::consts::SIGINT
+            }
+        };
         let progress = std::io::stderr().is_terminal();
         let start = Instant::now();
         let mut last_drawn = Instant::now();
@@ -230,11 +237,7 @@ impl Common {
                     out.join(CHECKPOINT_FILE).display(),
                     out.display()
                 );
-                Err(Failure::Interrupted(if sigterm.load(Ordering::SeqCst) {
-                    signal_hook::consts::SIGTERM
-                } else {
-                    signal_hook::consts::SIGINT
-                }))
+                Err(Failure::Interrupted(signal()))
             }
             Outcome::Finished(report) => {
                 claim.keep();
@@ -249,7 +252,10 @@ impl Common {
                         .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?;
                     write_atomic(&out.join(LEARNER_FILE), text.as_bytes())?;
                 }
-                if !no_figures {
+                // Interrupted after the last phase began: the results are complete and kept, the
+                // figures left out, and the exit code says so.
+                let late_signal = interrupted(());
+                if !no_figures && !late_signal {
                     crate::figures::write_all(out, experiment, &report)?;
                 }
                 let cp = out.join(CHECKPOINT_FILE);
@@ -279,6 +285,12 @@ impl Common {
                     last.orientation_deg.map_or("n/a".to_owned(), |o| format!("{o:.3} deg")),
                     out.display()
                 );
+                if late_signal {
+                    eprintln!(
+                        "interrupted after the run's last phase began: results written, figures left out"
+                    );
+                    return Err(Failure::Interrupted(signal()));
+                }
                 Ok(())
             }
         }
