@@ -4,7 +4,7 @@
 
 use std::fmt;
 
-use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats};
+use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats_until};
 use local_linear_map::{ConfigError, Learner, LearnerState};
 use nested_som::NestedSom;
 use rand::SeedableRng;
@@ -252,23 +252,33 @@ fn drive(
                     return Ok(Outcome::Stopped(Box::new(end.sealed())));
                 }
                 let tests = test_set(experiment);
-                let result = |learner: &Learner<8, 5>, approach, network: Evaluation| {
+                // The observer is asked before every grasp whether the phase goes on.
+                let result = |learner: &Learner<8, 5>,
+                              approach,
+                              network: Evaluation,
+                              observer: &mut dyn FnMut(Event<'_>) -> Control| {
                     let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
-                    let (stats, outcomes) =
-                        grasp_stats(learner, &centre, world, strategy, approach, &tests, &mut rng);
+                    let mut stop = || observer(Event::Phase("grasp tests")) == Control::Stop;
+                    let (stats, outcomes) = grasp_stats_until(
+                        learner, &centre, world, strategy, approach, &tests, &mut rng, &mut stop,
+                    )?;
                     let example = |want: bool| {
                         tests.iter().zip(&outcomes).find_map(|(c, o)| {
                             o.as_ref().filter(|o| o.success == want).map(|o| (*c, o.clone()))
                         })
                     };
-                    GraspResult {
+                    Some(GraspResult {
                         stats,
                         success_example: example(true),
                         failure_example: example(false),
                         network,
-                    }
+                    })
                 };
-                report.grasps.push(result(&learner, Approach::SlidOut, report.last().clone()));
+                let Some(slid_out) = result(&learner, Approach::SlidOut, report.last().clone(), observer)
+                else {
+                    return Ok(Outcome::Stopped(Box::new(end.sealed())));
+                };
+                report.grasps.push(slid_out);
                 if strategy.config().compare_direct {
                     if observer(Event::Phase("the direct approach's training and grasp tests"))
                         == Control::Stop
@@ -297,11 +307,12 @@ fn drive(
                     let Trained::Finished(direct_report, direct_learner, _) = done else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
-                    report.grasps.push(result(
-                        &direct_learner,
-                        Approach::Direct,
-                        direct_report.last().clone(),
-                    ));
+                    let Some(direct) =
+                        result(&direct_learner, Approach::Direct, direct_report.last().clone(), observer)
+                    else {
+                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
+                    };
+                    report.grasps.push(direct);
                 }
             }
             Ok(Outcome::Finished(report))

@@ -208,9 +208,31 @@ pub fn grasp_stats<R: Rng + ?Sized>(
     tests: &[Cylinder],
     rng: &mut R,
 ) -> (GraspStats, Vec<Option<GraspOutcome>>) {
+    grasp_stats_until(learner, centre, world, strategy, approach, tests, rng, &mut || false)
+        .expect("never stopped")
+}
+
+/// As [`grasp_stats`], asking `stop` before every grasp; `None` if it answered yes (for a
+/// caller that must honour an interrupt within a grasp's time).
+#[allow(clippy::too_many_arguments)]
+pub fn grasp_stats_until<R: Rng + ?Sized>(
+    learner: &Learner<8, 5>,
+    centre: &GripperPlant<'_>,
+    world: &World,
+    strategy: &GraspStrategy,
+    approach: Approach,
+    tests: &[Cylinder],
+    rng: &mut R,
+    stop: &mut dyn FnMut() -> bool,
+) -> Option<(GraspStats, Vec<Option<GraspOutcome>>)> {
     let config = strategy.config();
-    let outcomes: Vec<Option<GraspOutcome>> =
-        tests.iter().map(|c| grasp(learner, centre, world, strategy, approach, c, rng).ok()).collect();
+    let mut outcomes: Vec<Option<GraspOutcome>> = Vec::with_capacity(tests.len());
+    for c in tests {
+        if stop() {
+            return None;
+        }
+        outcomes.push(grasp(learner, centre, world, strategy, approach, c, rng).ok());
+    }
     let done: Vec<&GraspOutcome> = outcomes.iter().flatten().collect();
     let n = done.len().max(1) as f64;
     let share = |f: &dyn Fn(&GraspOutcome) -> bool| done.iter().filter(|o| f(o)).count() as f64 / n;
@@ -309,5 +331,5 @@ pub fn grasp_stats<R: Rng + ?Sized>(
         exact_posture_hits_by_part: exact_hits,
         exact_grasp_failures: exact_failures,
     };
-    (stats, outcomes)
+    Some((stats, outcomes))
 }
