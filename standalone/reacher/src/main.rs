@@ -147,7 +147,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let (p1, a1, p3, a3) = last;
-    // Measured: 0.12 % and 0.02 degrees after one correction, ten times less after three.
+    // Measured: 0.14 % and 0.02 degrees after one correction, seven times less after three.
     if !(p1 < 1.0 && a1 < 2.0 && p3 < p1 && a3 < a1) {
         return Err(format!("the controller did not learn: {p1:.3} %, {a1:.3} deg").into());
     }
