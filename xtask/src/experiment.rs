@@ -37,9 +37,13 @@ pub struct Run {
     /// Number of training steps, instead of the file's (the schedules then run over these).
     #[arg(long)]
     steps: Option<usize>,
-    /// Write into an existing results folder.
+    /// Replace an existing results folder's contents.
     #[arg(long)]
     force: bool,
+    /// The longest the run may be estimated to take, in seconds (the estimate is pessimistic,
+    /// about four times the time taken on a 2-core machine); raise it for long runs.
+    #[arg(long, value_name = "SECONDS", default_value_t = experiment::limits::MAX_SECONDS)]
+    time_budget: f64,
     #[command(flatten)]
     common: Common,
 }
@@ -89,15 +93,23 @@ impl Run {
             config.steps = steps;
             config.figures.snapshots.retain(|&s| s <= steps);
         }
-        let experiment =
-            config.check().map_err(|e| Failure::Input(LoadError::checked(&self.config, e).to_string()))?;
+        if !(self.time_budget.is_finite() && self.time_budget > 0.0) {
+            return Err(Failure::Input(format!(
+                "--time-budget: {} must be finite and positive",
+                self.time_budget
+            )));
+        }
+        let budget = experiment::limits::Budget { seconds: self.time_budget };
+        let experiment = config
+            .check_within(budget)
+            .map_err(|e| Failure::Input(LoadError::checked(&self.config, e).to_string()))?;
         let config = experiment.config();
         let out = self
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("results/{}-seed{}", config.name, config.seed)));
         let claim = Claim::new(&out, ClaimMode::New { force: self.force })?;
-        self.common.execute(claim, &out, &experiment, None)
+        self.common.execute(claim, &out, &experiment, None, self.time_budget)
     }
 }
 
@@ -111,7 +123,8 @@ impl Resume {
         let checked = checkpoint.check().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         let experiment = checked.experiment().clone();
         let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
-        self.common.execute(claim, &self.dir, &experiment, Some(checked))
+        let budget = checked.checkpoint().options.map_or(experiment::limits::MAX_SECONDS, |o| o.time_budget);
+        self.common.execute(claim, &self.dir, &experiment, Some(checked), budget)
     }
 }
 
@@ -136,6 +149,7 @@ impl Common {
         out: &Path,
         experiment: &Experiment,
         from: Option<experiment::CheckedCheckpoint>,
+        time_budget: f64,
     ) -> Result<(), Failure> {
         let config = experiment.config();
         // A resumed run goes on with the options it was started with, unless given again.
@@ -146,6 +160,7 @@ impl Common {
             threads: options.threads,
             checkpoint_every: options.checkpoint_every,
             no_figures,
+            time_budget,
         };
         // SIGINT (Ctrl-C) and SIGTERM each raise a flag of their own; the run stops at the next
         // step with a checkpoint and exits with 128 plus the signal's number.

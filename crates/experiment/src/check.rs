@@ -6,7 +6,7 @@ use grasp::{GraspStrategy, World};
 use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
 
 use crate::limits::{
-    MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
+    Budget, MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
 };
 use crate::{ExperimentConfig, Task, Training};
 
@@ -86,6 +86,15 @@ impl ExperimentConfig {
     /// # Errors
     /// The first problem, with its field path in the experiment file.
     pub fn check(self) -> Result<Experiment, ConfigError> {
+        self.check_within(Budget::default())
+    }
+
+    /// As [`ExperimentConfig::check`], with a time budget other than the default 60 s
+    /// estimated (for long runs).
+    ///
+    /// # Errors
+    /// As [`ExperimentConfig::check`].
+    pub fn check_within(self, budget: Budget) -> Result<Experiment, ConfigError> {
         check_name(&self.name)?;
         let world = World::new(&self.world)?;
         // The controller's paths are its own; in the file its fields sit under `learner`,
@@ -194,7 +203,7 @@ impl ExperimentConfig {
                 format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
             ));
         }
-        check_cost(&self, self.task.input_dim(), self.task.joints())?;
+        check_cost(&self, self.task.input_dim(), self.task.joints(), budget)?;
         Ok(Experiment { config: self, world, controller, grasp })
     }
 }

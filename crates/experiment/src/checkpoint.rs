@@ -25,7 +25,7 @@ pub fn fnv1a(bytes: &[u8]) -> String {
 
 /// The options a run was started with, kept in its checkpoints so that a resumed run goes on
 /// with them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StoredOptions {
     /// Threads for the tests.
@@ -34,6 +34,8 @@ pub struct StoredOptions {
     pub checkpoint_every: Option<usize>,
     /// Whether the figures are left out.
     pub no_figures: bool,
+    /// The time budget the run was checked within, in estimated seconds.
+    pub time_budget: f64,
 }
 
 /// What makes a checkpoint tamper-evident: the hash of its config and the checksum of all its
@@ -182,7 +184,11 @@ impl Checkpoint {
                 ),
             ));
         }
-        let experiment = self.config.clone().check().map_err(|e| e.under("config"))?;
+        // The run was checked within its own budget (kept in the sealed options).
+        let budget = self.options.map_or_else(crate::limits::Budget::default, |o| crate::limits::Budget {
+            seconds: o.time_budget,
+        });
+        let experiment = self.config.clone().check_within(budget).map_err(|e| e.under("config"))?;
         Ok(CheckedCheckpoint { experiment, checkpoint: self })
     }
 }

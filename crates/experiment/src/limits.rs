@@ -15,6 +15,20 @@ pub const MAX_MEMORY_BYTES: f64 = 2.0 * 1024.0 * 1024.0 * 1024.0;
 /// The most time an experiment is estimated to take: 60 s.
 pub const MAX_SECONDS: f64 = 60.0;
 
+/// The budget a checked experiment must fit: by default [`MAX_MEMORY_BYTES`] and
+/// [`MAX_SECONDS`]; a long run may be given more time (memory stays bounded).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Estimated seconds allowed.
+    pub seconds: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Self { seconds: MAX_SECONDS }
+    }
+}
+
 /// Most test cylinders.
 pub const MAX_TEST_CYLINDERS: usize = 1_000_000;
 
@@ -124,13 +138,18 @@ fn controller_sizes(params: &ControllerParams) -> Sizes {
     }
 }
 
-/// Refuses an experiment estimated past [`MAX_MEMORY_BYTES`] or [`MAX_SECONDS`], the estimate
-/// in the message.
+/// Refuses an experiment estimated past [`MAX_MEMORY_BYTES`] or the budget's seconds, the
+/// estimate in the message.
 ///
 /// # Errors
 /// At the field that drives the cost most (`network`, `steps`, `evaluation.cylinders`, ...)
 /// for memory; `steps` for time.
-pub fn check_cost(config: &ExperimentConfig, input_dim: usize, joints: usize) -> Result<Cost, ConfigError> {
+pub fn check_cost(
+    config: &ExperimentConfig,
+    input_dim: usize,
+    joints: usize,
+    budget: Budget,
+) -> Result<Cost, ConfigError> {
     let cost = estimate(config, input_dim, joints);
     if cost.memory_bytes.is_nan() || cost.memory_bytes > MAX_MEMORY_BYTES {
         return Err(ConfigError::new(
@@ -142,12 +161,12 @@ pub fn check_cost(config: &ExperimentConfig, input_dim: usize, joints: usize) ->
             ),
         ));
     }
-    if cost.seconds.is_nan() || cost.seconds > MAX_SECONDS {
+    if cost.seconds.is_nan() || cost.seconds > budget.seconds {
         return Err(ConfigError::new(
             "steps",
             format!(
-                "the experiment is estimated to take {:.3e} s (training steps, tests every evaluation.every steps, grasps), more than the limit of {MAX_SECONDS} s",
-                cost.seconds
+                "the experiment is estimated to take {:.3e} s (training steps, tests every evaluation.every steps, grasps), more than the limit of {} s (a longer run can be given a larger budget: `cargo xtask run --time-budget SECONDS`)",
+                cost.seconds, budget.seconds
             ),
         ));
     }

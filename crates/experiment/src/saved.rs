@@ -50,7 +50,9 @@ impl SavedLearner {
                 format!("{} is not the supported version {SAVED_LEARNER_VERSION}", self.format_version),
             ));
         }
-        let experiment = self.config.check().map_err(|e| e.under("config"))?;
+        // A saved learner is analysed, not run again: any time budget serves.
+        let budget = crate::limits::Budget { seconds: f64::INFINITY };
+        let experiment = self.config.check_within(budget).map_err(|e| e.under("config"))?;
         fn restore<const IN: usize, const OUT: usize>(
             c: &ControllerConfig<IN, OUT>,
             state: LearnerState,

@@ -129,3 +129,27 @@ fn odd_but_valid_configs_run_and_absurd_overrides_are_refused() {
     assert!(stderr(&o).contains("estimated to"), "{}", stderr(&o));
     assert!(!Path::new(&out).exists());
 }
+
+#[test]
+fn the_time_budget_can_be_raised_for_long_runs_and_is_kept_by_the_checkpoint() {
+    let tmp = TempDir::new("budget");
+    // Chapter 12 is estimated at about 0.6 s: a budget of 0.05 s refuses it, naming the option.
+    let out = tmp.path("tight");
+    let o = xtask(&["run", "configs/chapter12.ron", "--time-budget", "0.05", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--time-budget"), "{}", stderr(&o));
+    assert!(!Path::new(&out).exists());
+    let o = xtask(&["run", "configs/chapter12.ron", "--time-budget", "nan", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A budget that fits: the run starts, and its checkpoint keeps the budget.
+    let out = tmp.path("fits");
+    let o =
+        xtask(&["run", "configs/chapter12.ron", "--time-budget", "5", "--stop-at-step", "50", "--out", &out]);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let cp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(cp["options"]["time_budget"], 5.0);
+    let o = xtask(&["resume", &out, "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
