@@ -174,7 +174,7 @@ impl Common {
                 .map_err(failed)?;
             signal_hook::flag::register(signal, Arc::clone(flag)).map_err(failed)?;
         }
-        let interrupted = |_: ()| sigint.load(Ordering::SeqCst) || sigterm.load(Ordering::SeqCst);
+        let interrupted = || sigint.load(Ordering::SeqCst) || sigterm.load(Ordering::SeqCst);
         let signal = || {
             if sigterm.load(Ordering::SeqCst) {
                 signal_hook::consts::SIGTERM
@@ -200,7 +200,7 @@ impl Common {
                     }
                     let _ = std::io::stderr().flush();
                 }
-                if interrupted(()) || self.stop_at_step == Some(step) {
+                if interrupted() || self.stop_at_step == Some(step) {
                     Control::Stop
                 } else {
                     Control::Continue
@@ -216,7 +216,7 @@ impl Common {
             }
             Event::Evaluated(_) => Control::Continue,
             Event::Phase(_) => {
-                if interrupted(()) || self.stop_at_phase {
+                if interrupted() || self.stop_at_phase {
                     Control::Stop
                 } else {
                     Control::Continue
@@ -269,7 +269,7 @@ impl Common {
                 }
                 // Interrupted after the last phase began: the results are complete and kept, the
                 // figures left out, and the exit code says so.
-                let late_signal = interrupted(());
+                let late_signal = interrupted();
                 if !no_figures && !late_signal {
                     crate::figures::write_all(out, experiment, &report)?;
                 }

@@ -132,10 +132,9 @@ impl Checkpoint {
     /// The seal of this checkpoint's content as it stands.
     fn compute_seal(&self) -> Seal {
         let unsealed = Self { seal: None, ..self.clone() };
-        let text = |v: &dyn erased::Ron| v.ron();
         Seal {
-            config_hash: fnv1a(text(&self.config).as_bytes()),
-            checksum: fnv1a(text(&unsealed).as_bytes()),
+            config_hash: fnv1a(ron_text(&self.config).as_bytes()),
+            checksum: fnv1a(ron_text(&unsealed).as_bytes()),
         }
     }
 
@@ -195,14 +194,6 @@ impl Checkpoint {
 
 /// RON text of a value (for the seal: RON prints every `f64` so that it reads back to the same
 /// value, so a checkpoint read from JSON prints the same text again).
-mod erased {
-    pub(super) trait Ron {
-        fn ron(&self) -> String;
-    }
-
-    impl<T: serde::Serialize> Ron for T {
-        fn ron(&self) -> String {
-            ron::to_string(self).unwrap_or_default()
-        }
-    }
+fn ron_text<T: Serialize>(value: &T) -> String {
+    ron::to_string(value).unwrap_or_default()
 }

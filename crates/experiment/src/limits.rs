@@ -81,19 +81,19 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let snapshot_bytes = snapshots * c.weight_values * (8.0 * 2.0 + 25.0);
     let cylinders = e.cylinders as f64;
     let tests = (config.steps / e.every.max(1)) as f64 + 2.0;
-    let test_bytes = cylinders * (48.0 + 8.0 * inputs + 96.0) + tests * (96.0 + 8.0 * c.depth);
+    let test_set_bytes = cylinders * (48.0 + 8.0 * inputs + 96.0);
+    let results_bytes = tests * (96.0 + 8.0 * c.depth);
     let grasp = config.grasp.as_ref();
     let moves = grasp.map_or(0.0, |g| g.max_moves as f64 + 2.0);
     let grasp_bytes = cylinders * moves * 8.0 * (joints + 6.0);
-    let memory_bytes = state_bytes + scratch_bytes + snapshot_bytes + test_bytes + grasp_bytes;
-    let tests_bytes = tests * (96.0 + 8.0 * c.depth);
     let drivers = [
         (state_bytes + scratch_bytes, "network"),
         (snapshot_bytes, "figures.snapshots"),
-        (test_bytes - tests_bytes, "evaluation.cylinders"),
-        (tests_bytes, "steps"),
+        (test_set_bytes, "evaluation.cylinders"),
+        (results_bytes, "steps"),
         (grasp_bytes, "grasp.max_moves"),
     ];
+    let memory_bytes: f64 = drivers.iter().map(|d| d.0).sum();
     let memory_driver = drivers.iter().fold(drivers[0], |a, &b| if b.0 > a.0 { b } else { a }).1;
     let step = 2.0 * (c.weight_values + leaf_values) * SECONDS_PER_VALUE + 3.0 * SECONDS_PER_OBSERVATION;
     let trial = c.search_values * SECONDS_PER_VALUE + (e.corrections as f64 + 2.0) * SECONDS_PER_OBSERVATION;

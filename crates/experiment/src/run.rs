@@ -248,9 +248,6 @@ fn drive(
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
             if let Some(strategy) = experiment.grasp() {
-                if observer(Event::Phase("grasp tests")) == Control::Stop {
-                    return Ok(Outcome::Stopped(Box::new(end.sealed())));
-                }
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.
                 let result = |learner: &Learner<8, 5>,
