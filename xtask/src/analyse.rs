@@ -94,6 +94,7 @@ impl Analyse {
                     rig: world.rig(),
                     cylinder_length: world.cylinder().length,
                     slide,
+                    end_rule: grasp::EndRule::Book,
                 };
                 analyse(l, &plant, &experiment, self.h)
             }

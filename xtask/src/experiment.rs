@@ -324,6 +324,7 @@ fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Resul
         skipped_steps: cp.skipped_steps,
         grasps: Vec::new(),
         learner: None,
+        special_end: None,
     };
     write_atomic(&out.join("metrics.csv"), metrics_csv(&partial).as_bytes())
 }
@@ -336,7 +337,15 @@ fn metrics_csv(report: &RunReport) -> String {
     for k in 0..depth {
         let _ = write!(s, ",quantisation_level{k}");
     }
-    s.push_str(",failed\n");
+    s.push_str(",failed");
+    let reported: Vec<usize> = report
+        .evaluations
+        .first()
+        .map_or(Vec::new(), |e| e.by_corrections.iter().map(|c| c.corrections).collect());
+    for k in &reported {
+        let _ = write!(s, ",position_pct_k{k},orientation_deg_k{k},median_position_pct_k{k}");
+    }
+    s.push('\n');
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
     for e in &report.evaluations {
         let _ = write!(
@@ -352,7 +361,17 @@ fn metrics_csv(report: &RunReport) -> String {
         for q in &e.quantisation {
             let _ = write!(s, ",{q}");
         }
-        let _ = writeln!(s, ",{}", e.failed);
+        let _ = write!(s, ",{}", e.failed);
+        for c in &e.by_corrections {
+            let _ = write!(
+                s,
+                ",{},{},{}",
+                c.position_pct_of_workspace,
+                opt(c.orientation_deg),
+                c.median_position_pct
+            );
+        }
+        s.push('\n');
     }
     s
 }
@@ -377,7 +396,21 @@ fn summary_json(
             "gross_orientation_deg": last.gross_orientation_deg,
             "quantisation": last.quantisation,
             "failed_tests": last.failed,
+            "by_corrections": last.by_corrections,
         },
+        "special_end": report.special_end.map(|e| serde_json::json!({
+            "rule": match e.rule { grasp::EndRule::Book => "book", grasp::EndRule::Score(_) => "learned" },
+            "calibration_moves": e.calibration.map(|c| c.moves),
+            "calibration_unseen": e.calibration.map(|c| c.unseen),
+            "agreement_with_branch": e.agreement_with_branch,
+            "book_agreement_with_branch": e.book_agreement_with_branch,
+            "axes": experiment::AGREEMENT_AXES,
+            "weights": match e.rule { grasp::EndRule::Book => None, grasp::EndRule::Score(s) => Some(s.weights().to_vec()) },
+        })),
+        "budget": serde_json::json!({
+            "training_trials": config.steps,
+            "calibration_moves": report.special_end.and_then(|e| e.calibration).map_or(0, |c| c.moves),
+        }),
         "skipped_training_cylinders": report.skipped_steps,
         "grasps": report.grasps.iter().map(|g| serde_json::json!({
             "stats": g.stats,

@@ -16,7 +16,13 @@ fn main() {
 }
 
 fn plant(world: &World) -> GripperPlant<'_> {
-    GripperPlant { arm: world.arm(), rig: world.rig(), cylinder_length: world.cylinder().length, slide: 0.0 }
+    GripperPlant {
+        arm: world.arm(),
+        rig: world.rig(),
+        cylinder_length: world.cylinder().length,
+        slide: 0.0,
+        end_rule: grasp::EndRule::Book,
+    }
 }
 
 /// A learner of `config` trained for `steps` steps.

@@ -2,11 +2,12 @@
 //! an [`Experiment`], holding the checked world, controller config and grasp strategy, which
 //! is all the run takes. Nothing downstream validates again.
 
-use grasp::{GraspStrategy, World};
+use grasp::{GraspStrategy, SpecialEnd, World};
 use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
 
 use crate::limits::{
-    Budget, MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
+    Budget, MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_REPORTED_CORRECTIONS, MAX_SNAPSHOTS,
+    MAX_TEST_CYLINDERS, check_cost,
 };
 use crate::{ExperimentConfig, Task, Training};
 
@@ -76,6 +77,7 @@ impl ExperimentConfig {
             posture_noise: l.posture_noise,
             matrix_std: l.matrix_std,
             steps: self.steps,
+            neighbour_targets: l.neighbour_targets,
         }
     }
 
@@ -171,6 +173,14 @@ impl ExperimentConfig {
                 "must be at least 1 (the error is measured after a corrective move)",
             ));
         }
+        check_report_corrections(&e.report_corrections)?;
+        l.special_end.check("learner.special_end")?;
+        if self.task != Task::Gripper && l.special_end != SpecialEnd::Book {
+            return Err(ConfigError::new(
+                "learner.special_end",
+                "the arm without gripper sees points, not bars: only Book applies",
+            ));
+        }
         if self.figures.snapshots.len() > MAX_SNAPSHOTS {
             return Err(ConfigError::new(
                 "figures.snapshots",
@@ -206,6 +216,33 @@ impl ExperimentConfig {
         check_cost(&self, self.task.input_dim(), self.task.joints(), budget)?;
         Ok(Experiment { config: self, world, controller, grasp })
     }
+}
+
+/// The numbers of corrective moves to report: at most [`MAX_REPORTED_CORRECTIONS`] of them,
+/// increasing, from 1 to [`MAX_CORRECTIONS`].
+fn check_report_corrections(ks: &[usize]) -> Result<(), ConfigError> {
+    let field = "evaluation.report_corrections";
+    if ks.len() > MAX_REPORTED_CORRECTIONS {
+        return Err(ConfigError::new(
+            field,
+            format!("{} entries; at most {MAX_REPORTED_CORRECTIONS}", ks.len()),
+        ));
+    }
+    for (i, &k) in ks.iter().enumerate() {
+        if k == 0 || k > MAX_CORRECTIONS {
+            return Err(ConfigError::new(
+                format!("{field}[{i}]"),
+                format!("{k} must be in [1, {MAX_CORRECTIONS}]"),
+            ));
+        }
+        if i > 0 && k <= ks[i - 1] {
+            return Err(ConfigError::new(
+                format!("{field}[{i}]"),
+                format!("{k} does not follow {} in increasing order", ks[i - 1]),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A name becomes a folder name: 1 to [`MAX_NAME_LEN`] letters, digits, `_`, `-` and `.`, not

@@ -4,8 +4,8 @@
 
 use std::ops::Range;
 
-use grasp::{GraspConfig, WorldConfig};
-use local_linear_map::{LevelInit, LevelParams, NetworkParams};
+use grasp::{GraspConfig, SpecialEnd, WorldConfig};
+use local_linear_map::{LevelInit, LevelParams, NeighbourTargets, NetworkParams};
 use nested_som::Schedule;
 use serde::{Deserialize, Serialize};
 
@@ -84,10 +84,17 @@ pub struct LearnerConfig {
     pub slide: f64,
     /// Which movements a training step makes and learns from.
     pub training: Training,
+    /// How a cylinder's special end is chosen (gripper task): the book's rule by default, or
+    /// one learned in a calibration phase before training.
+    #[serde(default)]
+    pub special_end: SpecialEnd,
+    /// Toward what (12.11) moves the neighbours' outputs: the book's `phi*` by default.
+    #[serde(default)]
+    pub neighbour_targets: NeighbourTargets,
 }
 
 /// Testing with learning paused.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvaluationConfig {
     /// Test after every this many training steps (and before the first).
@@ -98,6 +105,20 @@ pub struct EvaluationConfig {
     pub seed: u64,
     /// Corrective moves after the gross move in a test (1 in the paper).
     pub corrections: usize,
+    /// Also report the errors after each of these numbers of corrective moves (closed-loop
+    /// feedback at test, gain 1), from the same trials: increasing, each at least 1. Empty
+    /// by default.
+    #[serde(default)]
+    pub report_corrections: Vec<usize>,
+}
+
+impl EvaluationConfig {
+    /// Corrective moves a test trial makes: `corrections`, or the largest number to report if
+    /// that is more.
+    #[must_use]
+    pub fn test_corrections(&self) -> usize {
+        self.report_corrections.iter().copied().fold(self.corrections, usize::max)
+    }
 }
 
 /// What the figures show.
@@ -174,8 +195,16 @@ impl ExperimentConfig {
                 matrix_std: 0.1,
                 slide: 0.0,
                 training: Training::Reach,
+                special_end: SpecialEnd::Book,
+                neighbour_targets: NeighbourTargets::Plain,
             },
-            evaluation: EvaluationConfig { every: 100, cylinders: 1000, seed: 1_000_001, corrections: 1 },
+            evaluation: EvaluationConfig {
+                every: 100,
+                cylinders: 1000,
+                seed: 1_000_001,
+                corrections: 1,
+                report_corrections: Vec::new(),
+            },
             figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
             grasp: None,
         }

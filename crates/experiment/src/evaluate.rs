@@ -2,12 +2,13 @@
 //! over it, after the gross move and after the corrections, with the per-level quantisation
 //! error. Spread over threads with results independent of their number.
 
-use grasp::{Cylinder, World, WorldPlant, measured_trial};
+use grasp::{Cylinder, PostureError, World, WorldPlant, measured_trial_reporting};
 use local_linear_map::Learner;
 use nalgebra::SVector;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
+use crate::limits::MAX_REPORTED_CORRECTIONS;
 use crate::{EvaluationConfig, Experiment};
 
 /// The mean errors of one test over the fixed test set. A test in which no trial could be
@@ -36,6 +37,80 @@ pub struct Evaluation {
     pub quantisation: Vec<f64>,
     /// Test cylinders that could not be carried out (not seen), left out of the means.
     pub failed: usize,
+    /// The errors after each number of corrective moves of `evaluation.report_corrections`,
+    /// from the same trials (empty if none are asked for).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_corrections: Vec<CorrectionsError>,
+}
+
+/// The test errors after a number of corrective moves (closed-loop feedback, gain 1).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CorrectionsError {
+    /// Corrective moves after the gross move.
+    pub corrections: usize,
+    /// Mean positioning error, metres.
+    #[serde(with = "nan_as_null")]
+    pub position_m: f64,
+    /// The same in per cent of the workspace length.
+    #[serde(with = "nan_as_null")]
+    pub position_pct_of_workspace: f64,
+    /// Mean orientation error, degrees (`None` without gripper).
+    pub orientation_deg: Option<f64>,
+    /// Median positioning error in per cent of the workspace length.
+    #[serde(with = "nan_as_null")]
+    pub median_position_pct: f64,
+    /// The smallest share of the test cylinders whose position errors add up to 95 % of the
+    /// total: small when a few outliers set the mean.
+    #[serde(with = "nan_as_null")]
+    pub share_carrying_95pct: f64,
+}
+
+impl CorrectionsError {
+    /// The statistics of the position errors `positions` (metres, any order; sorted here) and
+    /// the orientation errors' sum, after `corrections` moves.
+    fn from_errors(
+        corrections: usize,
+        positions: &mut [f64],
+        orientation_sum: Option<f64>,
+        workspace_length: f64,
+    ) -> Self {
+        let n = positions.len();
+        let n_f = n as f64;
+        positions.sort_by(f64::total_cmp);
+        let total: f64 = positions.iter().sum();
+        let median = if n == 0 {
+            f64::NAN
+        } else if n % 2 == 1 {
+            positions[n / 2]
+        } else {
+            0.5 * (positions[n / 2 - 1] + positions[n / 2])
+        };
+        let share = if n == 0 {
+            f64::NAN
+        } else if total <= 0.0 {
+            0.0
+        } else {
+            let mut carried = 0.0;
+            let mut count = 0;
+            for p in positions.iter().rev() {
+                if carried >= 0.95 * total {
+                    break;
+                }
+                carried += p;
+                count += 1;
+            }
+            count as f64 / n_f
+        };
+        Self {
+            corrections,
+            position_m: total / n_f,
+            position_pct_of_workspace: 100.0 * total / n_f / workspace_length,
+            orientation_deg: orientation_sum.map(|o| o / n_f),
+            median_position_pct: 100.0 * median / workspace_length,
+            share_carrying_95pct: share,
+        }
+    }
 }
 
 /// Serde for numbers that may be NaN: `null` in the saved form.
@@ -84,6 +159,8 @@ struct TrialRecord {
     orientation: f64,
     gross_orientation: f64,
     quantisation: [f64; nested_som::MAX_DEPTH],
+    /// Position and orientation errors after each reported number of corrections.
+    reported: [(f64, f64); MAX_REPORTED_CORRECTIONS],
 }
 
 /// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the
@@ -136,6 +213,7 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
     // trials share one generator.
     let exact = signals.is_some();
     let corrections = evaluation.corrections;
+    let report = &evaluation.report_corrections;
     let one = |shared: &mut ChaCha8Rng, (i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
         let mut own;
         let rng = if exact {
@@ -149,7 +227,14 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             Some(signals) => signals[i]?,
             None => plant.target_signal(cylinder, rng).ok()?,
         };
-        let outcome = measured_trial(learner, plant, cylinder, &u, corrections, rng).ok()?;
+        let mut errors = [PostureError { position: 0.0, orientation_deg: None }; MAX_REPORTED_CORRECTIONS];
+        let outcome =
+            measured_trial_reporting(learner, plant, cylinder, &u, corrections, report, &mut errors, rng)
+                .ok()?;
+        let mut reported = [(0.0, 0.0); MAX_REPORTED_CORRECTIONS];
+        for (r, e) in reported.iter_mut().zip(&errors).take(report.len()) {
+            *r = (e.position, e.orientation_deg.unwrap_or(0.0));
+        }
         let mut quantisation = [0.0; nested_som::MAX_DEPTH];
         for (k, q) in quantisation.iter_mut().enumerate().take(depth) {
             *q = learner.som().distance(k, outcome.trial.winner.node(k), outcome.trial.target.as_slice());
@@ -160,6 +245,7 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             orientation: outcome.error.orientation_deg.unwrap_or(0.0),
             gross_orientation: outcome.gross_error.orientation_deg.unwrap_or(0.0),
             quantisation,
+            reported,
         })
     };
     let records: Vec<Option<TrialRecord>> = match pool {
@@ -191,6 +277,16 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
         }
     }
     let n_f = n as f64;
+    let by_corrections = report
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let done = records.iter().flatten();
+            let mut positions: Vec<f64> = done.clone().map(|r| r.reported[i].0).collect();
+            let orientation = has_orientation.then(|| done.map(|r| r.reported[i].1).sum::<f64>());
+            CorrectionsError::from_errors(k, &mut positions, orientation, world.workspace().length())
+        })
+        .collect();
     Evaluation {
         step: learner.step(),
         position_m: pos / n_f,
@@ -200,5 +296,6 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
         gross_orientation_deg: has_orientation.then_some(gori / n_f),
         quantisation: quantisation.into_iter().map(|q| q / n_f).collect(),
         failed,
+        by_corrections,
     }
 }

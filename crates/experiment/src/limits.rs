@@ -35,6 +35,9 @@ pub const MAX_TEST_CYLINDERS: usize = 1_000_000;
 /// Most corrective moves in a test.
 pub const MAX_CORRECTIONS: usize = 1000;
 
+/// The most entries of `evaluation.report_corrections`.
+pub const MAX_REPORTED_CORRECTIONS: usize = 16;
+
 /// Most approach moves of a grasp.
 pub const MAX_APPROACH_MOVES: usize = 1000;
 
@@ -96,7 +99,8 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let memory_bytes: f64 = drivers.iter().map(|d| d.0).sum();
     let memory_driver = drivers.iter().fold(drivers[0], |a, &b| if b.0 > a.0 { b } else { a }).1;
     let step = 2.0 * (c.weight_values + leaf_values) * SECONDS_PER_VALUE + 3.0 * SECONDS_PER_OBSERVATION;
-    let trial = c.search_values * SECONDS_PER_VALUE + (e.corrections as f64 + 2.0) * SECONDS_PER_OBSERVATION;
+    let trial =
+        c.search_values * SECONDS_PER_VALUE + (e.test_corrections() as f64 + 2.0) * SECONDS_PER_OBSERVATION;
     let mut seconds = config.steps as f64 * step + tests * cylinders * trial;
     if let Some(g) = grasp {
         let checks = (TYPICAL_PATH_METRES / g.path_resolution).min(grasp::collision::MAX_PATH_CHECKS as f64);

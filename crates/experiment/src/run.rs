@@ -4,7 +4,10 @@
 
 use std::fmt;
 
-use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats_until};
+use grasp::{
+    Approach, Calibration, Cylinder, EndRule, GraspOutcome, GraspStats, GripperPlant, SpecialEnd, WristPlant,
+    grasp_stats_until,
+};
 use local_linear_map::{ConfigError, Learner, LearnerState};
 use nested_som::NestedSom;
 use rand::SeedableRng;
@@ -38,6 +41,64 @@ pub struct RunReport {
     /// The trained learner's state (network and outputs) at the end; `None` in the partial
     /// reports of a stopped run.
     pub learner: Option<LearnerState>,
+    /// The special-end rule in use and how well it agrees with the arm's branch (gripper task).
+    pub special_end: Option<SpecialEndReport>,
+}
+
+/// The special-end rule of a run: the calibration that learned it, if any, and its agreement
+/// with the arm's branch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpecialEndReport {
+    /// The rule.
+    pub rule: EndRule,
+    /// The calibration phase, for a learned rule.
+    pub calibration: Option<Calibration>,
+    /// Share of [`AGREEMENT_AXES`] random cylinders on which the rule picks the end that the
+    /// arm's branch shows, `(2r + z).e > 0`.
+    pub agreement_with_branch: f64,
+    /// The same for the book's rule, for comparison.
+    pub book_agreement_with_branch: f64,
+}
+
+/// Random cylinders over which a rule's agreement with the branch is measured.
+pub const AGREEMENT_AXES: usize = 100_000;
+
+/// Seed stream of the calibration phase (the training cylinders use stream 0 of the run's seed).
+const CALIBRATION_STREAM: u64 = 0x5e;
+
+/// Seed stream of the agreement measure.
+const AGREEMENT_STREAM: u64 = 0xa9;
+
+/// The special-end rule an experiment asks for: the book's, or one learned by the calibration
+/// phase (deterministic for the run's seed, so a resumed run learns the same rule), with its
+/// agreement with the branch.
+///
+/// # Errors
+/// If the calibration fails.
+pub fn special_end(experiment: &Experiment) -> Result<SpecialEndReport, RunError> {
+    let config = experiment.config();
+    let world = experiment.world();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    rng.set_stream(CALIBRATION_STREAM);
+    let (rule, calibration) = match config.learner.special_end {
+        SpecialEnd::Book => (EndRule::Book, None),
+        SpecialEnd::Learned { postures } => {
+            let c = grasp::calibrate(world, postures, &mut rng)
+                .map_err(|e| RunError::Calibration(e.to_string()))?;
+            (c.rule, Some(c))
+        }
+    };
+    let agreement = |rule: &EndRule| {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed);
+        rng.set_stream(AGREEMENT_STREAM);
+        grasp::branch_agreement(world, rule, AGREEMENT_AXES, &mut rng)
+    };
+    Ok(SpecialEndReport {
+        rule,
+        calibration,
+        agreement_with_branch: agreement(&rule),
+        book_agreement_with_branch: agreement(&EndRule::Book),
+    })
 }
 
 /// The grasp tests of one strategy.
@@ -82,6 +143,8 @@ pub enum RunError {
     },
     /// The thread pool for the tests could not be made.
     ThreadPool(String),
+    /// The calibration phase of a learned special-end rule failed.
+    Calibration(String),
 }
 
 impl fmt::Display for RunError {
@@ -94,6 +157,7 @@ impl fmt::Display for RunError {
                 write!(f, "{in_a_row} training cylinders in a row not carried out: {last}")
             }
             Self::ThreadPool(e) => write!(f, "thread pool: {e}"),
+            Self::Calibration(e) => write!(f, "calibration: {e}"),
         }
     }
 }
@@ -225,11 +289,13 @@ fn drive(
     let every = options.checkpoint_every;
     match experiment.controller() {
         Controller::Gripper(controller) => {
+            let ends = special_end(experiment)?;
             let plant = |slide| GripperPlant {
                 arm: world.arm(),
                 rig: world.rig(),
                 cylinder_length: world.cylinder().length,
                 slide,
+                end_rule: ends.rule,
             };
             let (slid, centre) = (plant(config.learner.slide), plant(0.0));
             let setup = Training { experiment, controller, plant: &slid, pool: pool.as_ref(), snapshots };
@@ -247,6 +313,7 @@ fn drive(
                 Trained::Finished(report, learner, end) => (report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
+            report.special_end = Some(ends);
             if let Some(strategy) = experiment.grasp() {
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.

@@ -83,6 +83,7 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
                 skipped_steps: 0,
                 grasps: Vec::new(),
                 learner: None,
+                special_end: None,
             };
             test(&learner, &mut report, observer);
             snap(&learner, &mut report);
@@ -97,6 +98,7 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
                 skipped_steps: cp.skipped_steps,
                 grasps: Vec::new(),
                 learner: None,
+                special_end: None,
             };
             (learner, cp.rng.restore(), report, cp.unseen_in_a_row)
         }

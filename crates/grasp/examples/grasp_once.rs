@@ -17,6 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rig: world.rig(),
         cylinder_length: world.cylinder().length,
         slide,
+        end_rule: grasp::EndRule::Book,
     };
     // The learned point lies 0.15 in front of the gripper; the approach steers the centre.
     let (slid, centre) = (plant(0.15), plant(0.0));
@@ -45,6 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         posture_noise: 0.1,
         matrix_std: 0.1,
         steps,
+        neighbour_targets: local_linear_map::NeighbourTargets::Plain,
     }
     .check::<8, 5>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);

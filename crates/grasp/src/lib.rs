@@ -3,6 +3,7 @@
 pub mod collision;
 mod grasp_config;
 mod plant;
+mod special_end;
 mod strategy;
 mod trial;
 mod world;
@@ -10,6 +11,11 @@ mod world;
 pub use grasp_config::{GraspConfig, GraspStrategy, MIN_PATH_RESOLUTION};
 pub use local_linear_map::ConfigError;
 pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
+pub use special_end::{
+    CALIBRATION_JOINTS, Calibration, CalibrationError, MAX_CALIBRATION_POSTURES, SpecialEnd,
+    branch_agreement, branch_sign, calibrate, on_branch,
+};
+pub use stereo::EndRule;
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats, grasp_stats_until};
-pub use trial::{TrialError, TrialOutcome, measured_trial};
+pub use trial::{TrialError, TrialOutcome, measured_trial, measured_trial_reporting};
 pub use world::{Cylinder, CylinderSpec, MAX_NOISE_SHARE, Workspace, World, WorldConfig, random_unit_vector};

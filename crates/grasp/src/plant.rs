@@ -5,7 +5,7 @@ use kinematics::{Arm, WristArm};
 use local_linear_map::Plant;
 use nalgebra::{SVector, Vector4};
 use rand::Rng;
-use stereo::{ObservationError, StereoRig};
+use stereo::{EndRule, ObservationError, StereoRig};
 
 use crate::Cylinder;
 
@@ -61,6 +61,8 @@ pub struct GripperPlant<'a> {
     pub cylinder_length: f64,
     /// How far in front of the gripper centre the controlled point lies.
     pub slide: f64,
+    /// Which end of a cylinder is special (fixes the sign of its orientation signal).
+    pub end_rule: EndRule,
 }
 
 impl GripperPlant<'_> {
@@ -84,7 +86,10 @@ impl Plant<8, 5> for GripperPlant<'_> {
         c: &Cylinder,
         rng: &mut R,
     ) -> Result<SVector<f64, 8>, ObservationError> {
-        Ok(self.rig.observe_cylinder(&c.centre, &c.axis, self.cylinder_length, rng)?.to_vector())
+        Ok(self
+            .rig
+            .observe_cylinder_by(&self.end_rule, &c.centre, &c.axis, self.cylinder_length, rng)?
+            .to_vector())
     }
 
     fn effector_signal<R: Rng + ?Sized>(

@@ -72,8 +72,56 @@ pub fn measured_trial<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>,
     corrections: usize,
     rng: &mut R,
 ) -> Result<TrialOutcome<IN, OUT>, TrialError> {
+    measured_trial_reporting(learner, plant, cylinder, u, corrections, &[], &mut [], rng)
+}
+
+/// As [`measured_trial`], also measuring the true errors after each number of corrective
+/// moves in `report` (increasing, each at least 1) into `errors` (as long as `report`): the
+/// trial makes `max(corrections, last of report)` corrective moves, each observing the effector
+/// anew (closed-loop feedback), and its [`TrialOutcome::error`] is the one after
+/// `corrections`. Does not allocate.
+///
+/// # Errors
+/// As [`measured_trial`].
+///
+/// # Panics
+/// If `errors` is shorter than `report`.
+#[allow(clippy::too_many_arguments)]
+pub fn measured_trial_reporting<
+    const IN: usize,
+    const OUT: usize,
+    P: WorldPlant<IN, OUT>,
+    R: Rng + ?Sized,
+>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    cylinder: &Cylinder,
+    u: &SVector<f64, IN>,
+    corrections: usize,
+    report: &[usize],
+    errors: &mut [PostureError],
+    rng: &mut R,
+) -> Result<TrialOutcome<IN, OUT>, TrialError> {
+    assert!(errors.len() >= report.len(), "one error slot per reported number of corrections");
     let measuring = MeasureFirst { plant, cylinder, first: Cell::new(None) };
-    let trial = learner.trial_from(&measuring, u, corrections, rng)?;
+    let total = report.last().copied().map_or(corrections, |k| k.max(corrections));
+    let mut main = None;
+    let mut next = 0;
+    let trial = learner.trial_visiting(&measuring, u, total, rng, |k, phi| {
+        let due = next < report.len() && report[next] == k;
+        if k != corrections && !due {
+            return;
+        }
+        let error = plant.posture_error(cylinder, phi);
+        if k == corrections {
+            main = Some(error);
+        }
+        if due {
+            errors[next] = error;
+            next += 1;
+        }
+    })?;
     let gross_error = measuring.first.get().unwrap_or_else(|| plant.posture_error(cylinder, &trial.gross));
-    Ok(TrialOutcome { trial, gross_error, error: plant.posture_error(cylinder, &trial.last) })
+    let error = main.unwrap_or_else(|| plant.posture_error(cylinder, &trial.last));
+    Ok(TrialOutcome { trial, gross_error, error })
 }

@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use nested_som::{HierarchySpec, LevelSpec, Schedule};
 use serde::{Deserialize, Serialize};
 
-use crate::{ConfigError, LearningRule};
+use crate::{ConfigError, LearningRule, NeighbourTargets};
 
 /// How a level's weights start.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -100,6 +100,9 @@ pub struct ControllerParams {
     pub matrix_std: f64,
     /// Number of training steps, `t_max` of every schedule.
     pub steps: usize,
+    /// The outputs' targets in (12.11); the book's by default.
+    #[serde(default)]
+    pub neighbour_targets: NeighbourTargets,
 }
 
 /// A checked [`ControllerParams`] for signals of dimension `IN` and `OUT` joints. Made only by
@@ -246,7 +249,11 @@ impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
     /// The rule of (12.10).
     #[must_use]
     pub fn rule(&self) -> LearningRule {
-        LearningRule { delta1: self.params.delta1, min_dv_norm2: self.params.min_dv_norm2 }
+        LearningRule {
+            delta1: self.params.delta1,
+            min_dv_norm2: self.params.min_dv_norm2,
+            neighbour_targets: self.params.neighbour_targets,
+        }
     }
 
     /// The posture all outputs start near.

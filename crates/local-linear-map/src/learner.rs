@@ -8,8 +8,8 @@ use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
 use crate::{
-    ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps, Plant,
-    TrialError,
+    ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps,
+    NeighbourTargets, Plant, TrialError,
 };
 
 /// How many targets in a row a level initialised from samples draws before it gives up.
@@ -320,7 +320,19 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         let progress = self.progress();
         self.som.prepare(winner, progress, &mut self.nb);
         self.som.adapt(u.as_slice(), &self.nb);
-        self.maps.adapt(&estimate, self.nb.outputs(), self.output_rate.value(progress));
+        let rate = self.output_rate.value(progress);
+        match self.rule.neighbour_targets {
+            NeighbourTargets::Plain => self.maps.adapt(&estimate, self.nb.outputs(), rate),
+            NeighbourTargets::Shifted => {
+                let som = &self.som;
+                let leaf = winner.leaf();
+                let mut centre = SVector::<f64, IN>::zeros();
+                som.prototype_into(leaf, centre.as_mut_slice());
+                self.maps.adapt_shifted(&estimate, leaf, &centre, self.nb.outputs(), rate, |r, out| {
+                    som.prototype_into(r, out);
+                });
+            }
+        }
         self.step += 1;
     }
 
@@ -351,12 +363,31 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         corrections: usize,
         rng: &mut R,
     ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
+        self.trial_visiting(plant, u, corrections, rng, |_, _| {})
+    }
+
+    /// As [`Learner::trial_from`], showing `visit` every posture on the way: `visit(0, phi)`
+    /// after the gross move, `visit(k, phi)` after corrective move `k` (closed-loop feedback:
+    /// each correction observes the effector anew). Does not allocate.
+    ///
+    /// # Errors
+    /// As [`Learner::trial_from`].
+    pub fn trial_visiting<P: Plant<IN, OUT>, R: Rng + ?Sized>(
+        &self,
+        plant: &P,
+        u: &SVector<f64, IN>,
+        corrections: usize,
+        rng: &mut R,
+        mut visit: impl FnMut(usize, &SVector<f64, OUT>),
+    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
         let u = finite(*u)?;
         let (leaf, gross, winner) = self.gross_move(&u);
         let mut phi = gross;
-        for _ in 0..corrections {
+        visit(0, &phi);
+        for k in 1..=corrections {
             let v = observe_effector(plant, &phi, rng)?;
             phi += self.maps.correction(leaf, &u, &v, 1.0);
+            visit(k, &phi);
         }
         Ok(Trial { target: u, winner, leaf, gross, last: phi })
     }

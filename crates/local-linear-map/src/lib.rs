@@ -12,7 +12,7 @@ pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, MAX
 pub use error::{ConfigError, InitError, TrialError};
 pub use jacobian::signal_jacobian;
 pub use learner::{INIT_DRAWS, Learner, Trial};
-pub use maps::{Estimate, LearningRule, LocalLinearMaps, PartsError};
+pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError};
 pub use plant::Plant;
 pub use state::LearnerState;
 

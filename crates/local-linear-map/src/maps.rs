@@ -28,7 +28,8 @@ pub struct Estimate<const IN: usize, const OUT: usize> {
     pub a: Option<SMatrix<f64, OUT, IN>>,
 }
 
-/// Settings of the estimate (12.10): `delta1` and the guard on `|dv|`.
+/// Settings of the estimate (12.10): `delta1` and the guard on `|dv|`; and the targets
+/// toward which (12.11) moves the neighbours' outputs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearningRule {
@@ -36,12 +37,27 @@ pub struct LearningRule {
     pub delta1: f64,
     /// The matrix is not learned when `|dv|^2` is below this (`delta2 = 1/|dv|^2` would blow up).
     pub min_dv_norm2: f64,
+    /// The outputs' targets in (12.11).
+    pub neighbour_targets: NeighbourTargets,
 }
 
 impl Default for LearningRule {
     fn default() -> Self {
-        Self { delta1: 1.0, min_dv_norm2: 1e-14 }
+        Self { delta1: 1.0, min_dv_norm2: 1e-14, neighbour_targets: NeighbourTargets::Plain }
     }
+}
+
+/// Toward what (12.11) moves a neighbour's output `phi_r`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum NeighbourTargets {
+    /// The book's: every neighbour toward the winner's estimate `phi*`.
+    #[default]
+    Plain,
+    /// Each neighbour toward the estimate carried to its own prototype by the estimated
+    /// linear map, `phi* + A* (w~_r - w~_s)` (`w~` the prototypes after this step's map
+    /// update, `s` the winner); the matrices' target stays `A*`. A neighbour then learns the
+    /// output it should have, not the winner's.
+    Shifted,
 }
 
 /// A problem with the parts of a [`LocalLinearMaps`].
@@ -213,6 +229,43 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
                 if let Some(a_star) = &estimate.a {
                     blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
                 }
+            }
+        }
+    }
+}
+
+impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
+    /// As [`LocalLinearMaps::adapt`] with [`NeighbourTargets::Shifted`]: leaf `r` moves its
+    /// output toward `phi* + A_s (w~_r - w~_s)`, `A_s` the estimate's matrix (the winner's own
+    /// if none was estimated), `w~_s` the winner's prototype `winner_prototype` and `w~_r`
+    /// leaf `r`'s, written by `prototype(r, out)`. Does not allocate.
+    ///
+    /// # Panics
+    /// If a leaf of `outputs` is out of range.
+    pub fn adapt_shifted(
+        &mut self,
+        estimate: &Estimate<IN, OUT>,
+        winner: usize,
+        winner_prototype: &SVector<f64, IN>,
+        outputs: &NodeWeights,
+        rate: f64,
+        mut prototype: impl FnMut(usize, &mut [f64]),
+    ) {
+        if !estimate.phi.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let a_shift = estimate.a.unwrap_or(self.a[winner]);
+        let mut w = SVector::<f64, IN>::zeros();
+        for (leaf, h) in outputs.iter() {
+            let c = rate * h;
+            if c == 0.0 {
+                continue;
+            }
+            prototype(leaf, w.as_mut_slice());
+            let target = estimate.phi + a_shift * (w - winner_prototype);
+            blend(self.phi[leaf].as_mut_slice(), target.as_slice(), c);
+            if let Some(a_star) = &estimate.a {
+                blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
             }
         }
     }

@@ -10,7 +10,9 @@
 mod camera;
 mod error;
 mod rig;
+mod special_end;
 
 pub use camera::{Camera, CameraSpec, MIN_DEPTH, Orientation};
 pub use error::{CameraError, ObservationError};
 pub use rig::{Observation, StereoRig};
+pub use special_end::{END_FEATURES, EndFeatures, EndRule, EndScore, FitError, FitSettings, MIN_FIT_SAMPLES};

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, SVector, Vector2, Vector3, Vector4};
 use rand::Rng;
 
-use crate::{Camera, CameraError, CameraSpec, ObservationError, Orientation};
+use crate::{Camera, CameraError, CameraSpec, EndRule, ObservationError, Orientation};
 
 /// An 8-D visual signal: a position part (the point's image in camera 1, then camera 2) and an
 /// orientation part (the bar's image vectors in camera 1 and camera 2, concatenated and
@@ -112,9 +112,9 @@ impl StereoRig {
 
     /// The signal `(u, x)` of a cylinder (a bar) with the given centre, axis direction and
     /// length: `u` the image points of the centre, `x` the bar's image vectors from the other
-    /// end to the "special" end, concatenated and normalised. The special end is the one with
-    /// the larger image `y` in camera 2 (ties: larger `x` in camera 2, then larger `y`, then
-    /// larger `x` in camera 1), so the camera-2 `y` component of `x` is never negative.
+    /// end to the "special" end, concatenated and normalised. The special end is the book's,
+    /// the one with the larger image `y` in camera 2 ([`EndRule::Book`]), so the camera-2 `y`
+    /// component of `x` is never negative; [`StereoRig::observe_cylinder_by`] takes any rule.
     ///
     /// Noise and pixel grids are applied to each measured point; an ideal rig draws nothing
     /// from `rng`.
@@ -129,11 +129,27 @@ impl StereoRig {
         length: f64,
         rng: &mut R,
     ) -> Result<Observation, ObservationError> {
+        self.observe_cylinder_by(&EndRule::Book, centre, axis, length, rng)
+    }
+
+    /// As [`StereoRig::observe_cylinder`], with the special end chosen by `rule` from the
+    /// measured images.
+    ///
+    /// # Errors
+    /// As [`StereoRig::observe_cylinder`].
+    pub fn observe_cylinder_by<R: Rng + ?Sized>(
+        &self,
+        rule: &EndRule,
+        centre: &Point3<f64>,
+        axis: &Vector3<f64>,
+        length: f64,
+        rng: &mut R,
+    ) -> Result<Observation, ObservationError> {
         if !(length.is_finite() && axis.iter().all(|v| v.is_finite())) {
             return Err(ObservationError::NotFinite);
         }
         let half = 0.5 * length * axis.try_normalize(0.0).unwrap_or_else(Vector3::zeros);
-        self.observe_bar(centre, &(centre + half), &(centre - half), rng)
+        self.observe_bar_by(rule, centre, &(centre + half), &(centre - half), rng)
     }
 
     /// The signal of a bar from `end_a` to `end_b` whose position is the image of `centre`;
@@ -148,14 +164,26 @@ impl StereoRig {
         end_b: &Point3<f64>,
         rng: &mut R,
     ) -> Result<Observation, ObservationError> {
+        self.observe_bar_by(&EndRule::Book, centre, end_a, end_b, rng)
+    }
+
+    /// As [`StereoRig::observe_bar`], with the special end chosen by `rule`.
+    ///
+    /// # Errors
+    /// As [`StereoRig::observe_cylinder`].
+    pub fn observe_bar_by<R: Rng + ?Sized>(
+        &self,
+        rule: &EndRule,
+        centre: &Point3<f64>,
+        end_a: &Point3<f64>,
+        end_b: &Point3<f64>,
+        rng: &mut R,
+    ) -> Result<Observation, ObservationError> {
         let position = self.measure(centre, rng)?;
         let a = self.measure(end_a, rng)?;
         let b = self.measure(end_b, rng)?;
         let diff = a - b;
-        // Order of comparison: camera-2 y, camera-2 x, camera-1 y, camera-1 x.
-        let key = [diff[3], diff[2], diff[1], diff[0]];
-        let sign = key.iter().find(|&&v| v != 0.0).map_or(1.0, |&v| v.signum());
-        Ok(Observation { position, orientation: normalise(sign * diff)? })
+        Ok(Observation { position, orientation: normalise(rule.sign(&position, &diff) * diff)? })
     }
 
     /// The signal `(v, y)` of the gripper: `v` the image points of `point` (the gripper centre,

@@ -121,6 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         posture_noise: 0.1,
         matrix_std: 0.1,
         steps,
+        neighbour_targets: local_linear_map::NeighbourTargets::Plain,
     };
     let config = params.check::<4, 3>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(11);

@@ -52,7 +52,13 @@ fn training_steps_and_trials_do_not_allocate() {
         config.network.cutoff = cutoff;
         let world = World::new(&config.world).unwrap();
         let controller = config.controller_params().check::<8, 5>().unwrap();
-        let plant = GripperPlant { arm: world.arm(), rig: world.rig(), cylinder_length: 0.1, slide: 0.0 };
+        let plant = GripperPlant {
+            arm: world.arm(),
+            rig: world.rig(),
+            cylinder_length: 0.1,
+            slide: 0.0,
+            end_rule: grasp::EndRule::Book,
+        };
         let centre = GripperPlant { slide: 0.15, ..plant };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut learner =

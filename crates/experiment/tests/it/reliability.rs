@@ -183,7 +183,13 @@ impl Plant<8, 5> for Degenerate<'_> {
 fn nan_and_infinity_never_enter_the_network() {
     let controller = ExperimentConfig::chapter12().controller_params().check::<8, 5>().unwrap();
     let world = World::default();
-    let inner = GripperPlant { arm: world.arm(), rig: world.rig(), cylinder_length: 0.1, slide: 0.0 };
+    let inner = GripperPlant {
+        arm: world.arm(),
+        rig: world.rig(),
+        cylinder_length: 0.1,
+        slide: 0.0,
+        end_rule: grasp::EndRule::Book,
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut learner = Learner::new(&controller, &inner, |rng| world.sample_cylinder(rng), &mut rng).unwrap();
     let c = world.sample_cylinder(&mut rng);
@@ -217,10 +223,19 @@ fn a_test_with_no_trial_saves_null_and_reads_back_nan() {
         gross_orientation_deg: None,
         quantisation: vec![f64::NAN, 0.5],
         failed: 10,
+        by_corrections: vec![experiment::CorrectionsError {
+            corrections: 2,
+            position_m: f64::NAN,
+            position_pct_of_workspace: f64::NAN,
+            orientation_deg: None,
+            median_position_pct: f64::NAN,
+            share_carrying_95pct: f64::NAN,
+        }],
     };
     let text = serde_json::to_string(&e).unwrap();
     assert!(!text.contains("NaN") && text.contains("null"), "{text}");
     let back: experiment::Evaluation = serde_json::from_str(&text).unwrap();
     assert!(back.position_m.is_nan() && back.gross_position_m.is_nan() && back.quantisation[0].is_nan());
+    assert!(back.by_corrections[0].share_carrying_95pct.is_nan() && back.by_corrections[0].corrections == 2);
     assert_eq!((back.quantisation[1], back.orientation_deg, back.failed), (0.5, Some(2.0), 10));
 }

@@ -72,6 +72,7 @@ fn params(steps: usize) -> ControllerParams {
         posture_noise: 0.1,
         matrix_std: 0.1,
         steps,
+        neighbour_targets: local_linear_map::NeighbourTargets::Plain,
     }
 }
 
