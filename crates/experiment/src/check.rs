@@ -148,6 +148,17 @@ impl ExperimentConfig {
                 format!("{} is more than the limit of {MAX_APPROACH_MOVES}", g.max_moves),
             ));
         }
+        if let Some(servo) = self.grasp.as_ref().and_then(|g| g.line_servo)
+            && servo.moves.saturating_add(servo.final_moves) > MAX_APPROACH_MOVES
+        {
+            return Err(ConfigError::new(
+                "grasp.line_servo",
+                format!(
+                    "{} + {} moves is more than the limit of {MAX_APPROACH_MOVES}",
+                    servo.moves, servo.final_moves
+                ),
+            ));
+        }
         let e = &self.evaluation;
         if e.every == 0 {
             return Err(ConfigError::new("evaluation.every", "must be at least 1"));

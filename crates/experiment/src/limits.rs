@@ -87,7 +87,7 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let test_set_bytes = cylinders * (48.0 + 8.0 * inputs + 96.0);
     let results_bytes = tests * (96.0 + 8.0 * c.depth);
     let grasp = config.grasp.as_ref();
-    let moves = grasp.map_or(0.0, |g| g.max_moves as f64 + 2.0);
+    let moves = grasp.map_or(0.0, |g| g.approach_moves().max(g.max_moves) as f64 + 3.0);
     let grasp_bytes = cylinders * moves * 8.0 * (joints + 6.0);
     let drivers = [
         (state_bytes + scratch_bytes, "network"),

@@ -318,13 +318,14 @@ fn drive(
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.
                 let result = |learner: &Learner<8, 5>,
+                              slid: &GripperPlant<'_>,
                               approach,
                               network: Evaluation,
                               observer: &mut dyn FnMut(Event<'_>) -> Control| {
                     let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
                     let mut stop = || observer(Event::Phase("grasp tests")) == Control::Stop;
                     let (stats, outcomes) = grasp_stats_until(
-                        learner, &centre, world, strategy, approach, &tests, &mut rng, &mut stop,
+                        learner, slid, &centre, world, strategy, approach, &tests, &mut rng, &mut stop,
                     )?;
                     let example = |want: bool| {
                         tests.iter().zip(&outcomes).find_map(|(c, o)| {
@@ -338,7 +339,9 @@ fn drive(
                         network,
                     })
                 };
-                let Some(slid_out) = result(&learner, Approach::SlidOut, report.last().clone(), observer)
+                let approach =
+                    if strategy.config().line_servo.is_some() { Approach::LineServo } else { Approach::SlidOut };
+                let Some(slid_out) = result(&learner, &slid, approach, report.last().clone(), observer)
                 else {
                     return Ok(Outcome::Stopped(Box::new(end.sealed())));
                 };
@@ -372,7 +375,7 @@ fn drive(
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
                     let Some(direct) =
-                        result(&direct_learner, Approach::Direct, direct_report.last().clone(), observer)
+                        result(&direct_learner, &centre, Approach::Direct, direct_report.last().clone(), observer)
                     else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };

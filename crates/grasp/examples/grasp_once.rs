@@ -67,10 +67,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         success_angle_deg: 15.0,
         path_resolution: 0.0025,
         compare_direct: false,
+        line_servo: None,
+        transit: grasp::Transit::Straight,
     }
     .check()?;
     let cylinder = world.sample_cylinder(&mut rng);
-    let outcome = grasp(&learner, &centre, &world, &strategy, Approach::SlidOut, &cylinder, &mut rng)?;
+    let outcome = grasp(&learner, &slid, &centre, &world, &strategy, Approach::SlidOut, &cylinder, &mut rng)?;
     println!("cylinder at {:.3?}, axis {:.3?}", cylinder.centre.coords.as_slice(), cylinder.axis.as_slice());
     for (k, phi) in outcome.postures.iter().enumerate() {
         let what = match k {
@@ -95,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut test_rng = ChaCha8Rng::seed_from_u64(2);
     let tests: Vec<_> = (0..300).map(|_| world.sample_cylinder(&mut test_rng)).collect();
-    let (stats, _) = grasp_stats(&learner, &centre, &world, &strategy, Approach::SlidOut, &tests, &mut rng);
+    let (stats, _) = grasp_stats(&learner, &slid, &centre, &world, &strategy, Approach::SlidOut, &tests, &mut rng);
     println!(
         "over {} cylinders: success {:.1} %, pre-grasp collisions {:.1} %, approach collisions {:.1} %",
         stats.trials,

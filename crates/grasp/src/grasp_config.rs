@@ -31,7 +31,54 @@ pub struct GraspConfig {
     /// Also train a network on the gripper centre (no slid-out point, reaching) and test the
     /// direct approach with it (gross move plus plain corrections) for comparison.
     pub compare_direct: bool,
+    /// Approach along the gripper axis as the cameras see it ("line servo") instead of the
+    /// moves with step sizes `gamma_n`; absent: the seed's approach.
+    #[serde(default)]
+    pub line_servo: Option<LineServo>,
+    /// How the arm travels from rest to the pre-grasp posture.
+    #[serde(default)]
+    pub transit: Transit,
 }
+
+/// The line servo: after the gross move of the slid-out point, `moves` moves `j = 1..N` whose
+/// target for the gripper centre's images slides from the slid-out point's to the cylinder
+/// centre's, `u - (1 - j/N)(v_s - v_c)` (`v_s`, `v_c` the images of the slid-out point and of
+/// the gripper centre, observed before each move), so that the gripper slides in along its
+/// own axis; then `final_moves` moves with the target `u` itself. Each move is
+/// `dphi = A ((target - v_c), (x - y))` of the winning unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LineServo {
+    /// Moves along the axis, `N` (default 20).
+    pub moves: usize,
+    /// Moves at the centre after them (default 3).
+    pub final_moves: usize,
+}
+
+impl Default for LineServo {
+    fn default() -> Self {
+        Self { moves: 20, final_moves: 3 }
+    }
+}
+
+/// The transit from the rest posture to the pre-grasp posture.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Transit {
+    /// A straight line in joint space (the seed does not plan it).
+    #[default]
+    Straight,
+    /// Planned: first to the gross-move posture of a virtual target whose image `y` is raised
+    /// by `lift` in both cameras (the same orientation signal), then to the pre-grasp posture;
+    /// the gripper comes down onto the cylinder from above its line of approach.
+    Raised {
+        /// Image units added to `y` in both cameras (0.6 in the research note).
+        lift: f64,
+    },
+}
+
+/// The largest lift of a raised transit accepted, in image units.
+pub const MAX_LIFT: f64 = 10.0;
 
 /// The finest path resolution accepted (10 micrometres): finer paths would need more postures
 /// than [`crate::collision::MAX_PATH_CHECKS`] for ordinary moves.
@@ -91,12 +138,34 @@ impl GraspConfig {
         if self.max_moves == 0 {
             return Err(ConfigError::new("grasp.max_moves", "must be at least 1"));
         }
+        if let Some(servo) = self.line_servo
+            && servo.moves == 0
+        {
+            return Err(ConfigError::new("grasp.line_servo.moves", "must be at least 1"));
+        }
+        if let Transit::Raised { lift } = self.transit
+            && !(lift.is_finite() && lift > 0.0 && lift <= MAX_LIFT)
+        {
+            return Err(ConfigError::new(
+                "grasp.transit.lift",
+                format!("{lift} must be finite, above 0 and at most {MAX_LIFT} image units"),
+            ));
+        }
         let a = self.success_angle_deg;
         if !(a.is_finite() && a > 0.0 && a <= 90.0) {
             return Err(ConfigError::new("grasp.success_angle_deg", format!("{a} must be in (0, 90]")));
         }
         let rest = Joints::from_column_slice(&self.rest_posture);
         Ok(GraspStrategy { config: self, rest })
+    }
+}
+
+impl GraspConfig {
+    /// Moves of the configured approach after the pre-grasp posture: the line servo's
+    /// `moves + final_moves`, or `max_moves`.
+    #[must_use]
+    pub fn approach_moves(&self) -> usize {
+        self.line_servo.map_or(self.max_moves, |s| s.moves.saturating_add(s.final_moves))
     }
 }
 

@@ -8,7 +8,7 @@ mod strategy;
 mod trial;
 mod world;
 
-pub use grasp_config::{GraspConfig, GraspStrategy, MIN_PATH_RESOLUTION};
+pub use grasp_config::{GraspConfig, GraspStrategy, LineServo, MAX_LIFT, MIN_PATH_RESOLUTION, Transit};
 pub use local_linear_map::ConfigError;
 pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
 pub use special_end::{

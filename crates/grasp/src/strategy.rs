@@ -12,7 +12,7 @@ use serde::Serialize;
 use local_linear_map::{Learner, Plant};
 
 use crate::collision::{ArmPart, PathCollision, cylinder_capsule, path_collision, posture_collision};
-use crate::{Cylinder, GraspStrategy, GripperPlant, PostureError, TrialError, World, WorldPlant};
+use crate::{Cylinder, GraspStrategy, GripperPlant, PostureError, Transit, TrialError, World, WorldPlant};
 
 /// How the gripper closes in after the gross move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -23,6 +23,9 @@ pub enum Approach {
     /// For comparison: a network trained on the gripper centre puts it on the cylinder
     /// directly; plain corrections (step size 1) follow.
     Direct,
+    /// A network trained on the slid-out point puts it on the cylinder; the gripper slides in
+    /// along its own axis as the cameras see it ([`crate::LineServo`]).
+    LineServo,
 }
 
 /// Everything about one grasp.
@@ -31,6 +34,8 @@ pub struct GraspOutcome {
     /// Rest posture, pre-grasp posture (after the gross move), then the posture after each
     /// approach move.
     pub postures: Vec<Joints>,
+    /// The posture a raised transit passes through between rest and pre-grasp, if planned.
+    pub via: Option<Joints>,
     /// First collision on the transit from rest to the pre-grasp posture (reported apart: the
     /// seed does not plan it).
     pub transit: Option<PathCollision>,
@@ -54,6 +59,14 @@ pub struct GraspOutcome {
 }
 
 impl GraspOutcome {
+    /// Success with the transit from rest also free of collision: the whole grasp from rest.
+    #[must_use]
+    pub fn end_to_end(&self) -> bool {
+        self.success && self.transit.is_none()
+    }
+}
+
+impl GraspOutcome {
     /// Whether anything from the pre-grasp posture on hit the cylinder.
     #[must_use]
     pub fn collided(&self) -> bool {
@@ -67,18 +80,20 @@ pub fn gain(strategy: &GraspStrategy, approach: Approach, n: usize) -> f64 {
     let config = strategy.config();
     match approach {
         Approach::SlidOut => (config.gain_base + config.gain_step * n as f64).min(config.gain_max),
-        Approach::Direct => 1.0,
+        Approach::Direct | Approach::LineServo => 1.0,
     }
 }
 
 /// One grasp of `cylinder` by `learner`. `slid` observes the point the learner was trained on
-/// (for [`Approach::Direct`], the gripper centre itself); `centre` observes the gripper centre.
+/// (for [`Approach::Direct`], the gripper centre itself); `centre` observes the gripper centre
+/// and the cylinder.
 ///
 /// # Errors
 /// If the cameras cannot see the cylinder or the arm.
 #[allow(clippy::too_many_arguments)]
 pub fn grasp<R: Rng + ?Sized>(
     learner: &Learner<8, 5>,
+    slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,
     strategy: &GraspStrategy,
@@ -92,26 +107,59 @@ pub fn grasp<R: Rng + ?Sized>(
     let rest = *strategy.rest_posture();
     let u = centre.target_signal(cylinder, rng).map_err(TrialError::TargetUnseen)?;
     let (leaf, pre) = learner.gross(&u);
-    let transit = path_collision(arm, &rest, &pre, &obstacle, config.path_resolution);
+    let (via, transit) = match config.transit {
+        Transit::Straight => (None, path_collision(arm, &rest, &pre, &obstacle, config.path_resolution)),
+        Transit::Raised { lift } => {
+            let mut raised = u;
+            raised[1] += lift;
+            raised[3] += lift;
+            let (_, via) = learner.gross(&raised);
+            let hit = path_collision(arm, &rest, &via, &obstacle, config.path_resolution)
+                .or_else(|| path_collision(arm, &via, &pre, &obstacle, config.path_resolution));
+            (Some(via), hit)
+        }
+    };
     let pregrasp = posture_collision(arm, &pre, &obstacle);
     let mut postures = vec![rest, pre];
     let mut phi = pre;
     let mut approach_hit = None;
     let mut moves = 0;
-    for n in 1..=config.max_moves {
-        let v = centre.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
-        if config.tolerance > 0.0 && (u - v).norm() < config.tolerance {
-            break;
-        }
-        let next = phi + learner.maps().correction(leaf, &u, &v, gain(strategy, approach, n));
+    let mut step = |n: usize, next: Joints, phi: &mut Joints, postures: &mut Vec<Joints>| {
         if approach_hit.is_none()
-            && let Some(hit) = path_collision(arm, &phi, &next, &obstacle, config.path_resolution)
+            && let Some(hit) = path_collision(arm, phi, &next, &obstacle, config.path_resolution)
         {
             approach_hit = Some((n, hit));
         }
-        phi = next;
-        postures.push(phi);
+        *phi = next;
+        postures.push(next);
         moves = n;
+    };
+    match (approach, config.line_servo) {
+        (Approach::LineServo, servo) => {
+            let servo = servo.unwrap_or_default();
+            let total = servo.moves + servo.final_moves;
+            for j in 1..=total {
+                let v_c = centre.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
+                let v_s = slid.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
+                let along = 1.0 - (j.min(servo.moves) as f64) / servo.moves as f64;
+                let mut target = u;
+                for i in 0..4 {
+                    target[i] -= along * (v_s[i] - v_c[i]);
+                }
+                let next = phi + learner.maps().correction(leaf, &target, &v_c, 1.0);
+                step(j, next, &mut phi, &mut postures);
+            }
+        }
+        _ => {
+            for n in 1..=config.max_moves {
+                let v = centre.effector_signal(&phi, rng).map_err(TrialError::EffectorUnseen)?;
+                if config.tolerance > 0.0 && (u - v).norm() < config.tolerance {
+                    break;
+                }
+                let next = phi + learner.maps().correction(leaf, &u, &v, gain(strategy, approach, n));
+                step(n, next, &mut phi, &mut postures);
+            }
+        }
     }
     let error = centre.posture_error(cylinder, &phi);
     let pose = arm.forward(&phi);
@@ -127,6 +175,7 @@ pub fn grasp<R: Rng + ?Sized>(
         && error.orientation_deg.is_some_and(|o| o < config.success_angle_deg);
     Ok(GraspOutcome {
         postures,
+        via,
         transit,
         pregrasp,
         approach: approach_hit,
@@ -147,8 +196,10 @@ pub struct GraspStats {
     pub trials: usize,
     /// Cylinders not seen, left out.
     pub unseen: usize,
-    /// Share of successful grasps.
+    /// Share of successful grasps (from the pre-grasp posture on; the seed's measure).
     pub success_rate: f64,
+    /// Share of grasps successful end to end: also the transit from rest free of collision.
+    pub end_to_end_success_rate: f64,
     /// Share of grasps whose transit from rest hits the cylinder (not part of success).
     pub transit_collision_rate: f64,
     /// Share whose pre-grasp posture overlaps the cylinder.
@@ -199,8 +250,10 @@ pub struct GraspStats {
 }
 
 /// Grasps every cylinder of `tests` and gathers the statistics; also returns the outcomes.
+#[allow(clippy::too_many_arguments)]
 pub fn grasp_stats<R: Rng + ?Sized>(
     learner: &Learner<8, 5>,
+    slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,
     strategy: &GraspStrategy,
@@ -208,7 +261,7 @@ pub fn grasp_stats<R: Rng + ?Sized>(
     tests: &[Cylinder],
     rng: &mut R,
 ) -> (GraspStats, Vec<Option<GraspOutcome>>) {
-    grasp_stats_until(learner, centre, world, strategy, approach, tests, rng, &mut || false)
+    grasp_stats_until(learner, slid, centre, world, strategy, approach, tests, rng, &mut || false)
         .expect("never stopped")
 }
 
@@ -217,6 +270,7 @@ pub fn grasp_stats<R: Rng + ?Sized>(
 #[allow(clippy::too_many_arguments)]
 pub fn grasp_stats_until<R: Rng + ?Sized>(
     learner: &Learner<8, 5>,
+    slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,
     strategy: &GraspStrategy,
@@ -231,14 +285,14 @@ pub fn grasp_stats_until<R: Rng + ?Sized>(
         if stop() {
             return None;
         }
-        outcomes.push(grasp(learner, centre, world, strategy, approach, c, rng).ok());
+        outcomes.push(grasp(learner, slid, centre, world, strategy, approach, c, rng).ok());
     }
     let done: Vec<&GraspOutcome> = outcomes.iter().flatten().collect();
     let n = done.len().max(1) as f64;
     let share = |f: &dyn Fn(&GraspOutcome) -> bool| done.iter().filter(|o| f(o)).count() as f64 / n;
     let mut hits_by_part = BTreeMap::new();
     let mut transit_hits_by_part = BTreeMap::new();
-    let mut hits_by_move = vec![0; config.max_moves + 1];
+    let mut hits_by_move = vec![0; config.approach_moves().max(config.max_moves) + 1];
     let mut failures_by_cause = BTreeMap::new();
     let mut failures_by_sole_cause = BTreeMap::new();
     for o in &done {
@@ -309,6 +363,7 @@ pub fn grasp_stats_until<R: Rng + ?Sized>(
         trials: done.len(),
         unseen: outcomes.len() - done.len(),
         success_rate: share(&|o| o.success),
+        end_to_end_success_rate: share(&|o| o.end_to_end()),
         transit_collision_rate: share(&|o| o.transit.is_some()),
         pregrasp_collision_rate: share(&|o| o.pregrasp.is_some()),
         approach_collision_rate: share(&|o| o.approach.is_some()),
