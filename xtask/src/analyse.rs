@@ -121,7 +121,7 @@ impl Analyse {
 }
 
 /// The saved learner of a results folder: `learner.json`, or else `checkpoint.json`.
-fn load(dir: &Path) -> Result<SavedLearner, Failure> {
+pub(crate) fn load(dir: &Path) -> Result<SavedLearner, Failure> {
     if !dir.is_dir() {
         return Err(Failure::Input(format!("{}: not a results folder", dir.display())));
     }

@@ -49,7 +49,8 @@ fn drawable(report: &RunReport) -> bool {
 }
 
 /// A stroboscopic rendering of one grasp (Figs. 12.9, 12.10): arm, gripper and cylinder at the
-/// rest posture, the pre-grasp posture and after every approach move, from the side (the arm's
+/// rest posture, the raised transit's posture (if planned), the pre-grasp posture and after
+/// every approach move, from the side (the arm's
 /// vertical plane at the end, orthographic) and through both cameras; later postures darker.
 fn strobe(
     config: &ExperimentConfig,
@@ -74,11 +75,16 @@ fn strobe(
         }
     };
     let cyl = cylinder_capsule(cylinder, world.cylinder().length, world.cylinder().radius);
-    let count = outcome.postures.len();
+    // Rest, the raised transit's posture if planned, pre-grasp, then every approach move.
+    let mut drawn = outcome.postures.clone();
+    if let Some(via) = outcome.via {
+        drawn.insert(1, via);
+    }
+    let count = drawn.len();
     for view in 0..3 {
         // Range from all drawn points, equal in x and y.
         let mut pts = Vec::new();
-        for phi in &outcome.postures {
+        for phi in &drawn {
             for (_, c) in world.arm().capsules(phi) {
                 pts.extend(project(view, &c.segment.start));
                 pts.extend(project(view, &c.segment.end));
@@ -118,7 +124,7 @@ fn strobe(
                 svg.line(panel.map(a.0, a.1), panel.map(b.0, b.1), colour, width.max(0.8));
             }
         };
-        for (k, phi) in outcome.postures.iter().enumerate() {
+        for (k, phi) in drawn.iter().enumerate() {
             let shade = 200 - (170 * k / (count - 1).max(1)) as u32;
             let colour = format!("rgb({shade},{shade},{})", (shade + 55).min(255));
             for (part, c) in world.arm().capsules(phi) {
@@ -146,8 +152,9 @@ fn strobe(
         panel.axes(&mut svg, label.0, label.1, &label.2);
     }
     let mut status = format!(
-        "{} postures (rest, pre-grasp, {} approach moves); final error {:.4} m, {:.1} deg; {}",
+        "{} postures (rest, {}pre-grasp, {} approach moves); final error {:.4} m, {:.1} deg; {}",
         count,
+        if outcome.via.is_some() { "raised transit, " } else { "" },
         outcome.moves,
         outcome.error.position,
         outcome.error.orientation_deg.unwrap_or(f64::NAN),

@@ -3,6 +3,7 @@
 
 mod analyse;
 mod experiment;
+mod feedback;
 mod figures;
 mod files;
 mod svg;
@@ -30,6 +31,8 @@ enum Command {
     Urdf(Urdf),
     /// Why a learned map is good or bad: per leaf, A against the true signal Jacobian.
     Analyse(analyse::Analyse),
+    /// Errors after K = 1, 2, 3, 5, 10 corrective moves of saved gripper learners, with a figure.
+    Feedback(feedback::Feedback),
 }
 
 /// `cargo xtask urdf --out arm.urdf`.
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Command::Resume(cmd) => cmd.run(),
         Command::Urdf(cmd) => cmd.run(),
         Command::Analyse(cmd) => cmd.run(),
+        Command::Feedback(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

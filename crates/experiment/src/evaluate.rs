@@ -299,3 +299,43 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
         by_corrections,
     }
 }
+
+/// The test errors of a trained gripper learner after each number of corrective moves in `ks`
+/// (increasing, each at least 1), on the experiment's test set with its special-end rule
+/// (learned again by the same deterministic calibration, if the experiment learns one): for
+/// learners saved by runs that did not report them.
+///
+/// # Errors
+/// If `ks` is not increasing from 1 or has more than 16 entries, or the calibration fails.
+pub fn corrections_errors(
+    experiment: &Experiment,
+    learner: &Learner<8, 5>,
+    ks: &[usize],
+    pool: Option<&rayon::ThreadPool>,
+) -> Result<Vec<CorrectionsError>, crate::RunError> {
+    let mut evaluation = experiment.config().evaluation.clone();
+    evaluation.report_corrections = ks.to_vec();
+    if ks.is_empty()
+        || ks.len() > MAX_REPORTED_CORRECTIONS
+        || ks[0] == 0
+        || ks.windows(2).any(|w| w[1] <= w[0])
+    {
+        return Err(crate::RunError::Options(local_linear_map::ConfigError::new(
+            "corrections",
+            format!("{ks:?} must be 1 to {MAX_REPORTED_CORRECTIONS} increasing numbers from 1"),
+        )));
+    }
+    let ends = crate::special_end(experiment)?;
+    let world = experiment.world();
+    let plant = grasp::GripperPlant {
+        arm: world.arm(),
+        rig: world.rig(),
+        cylinder_length: world.cylinder().length,
+        slide: experiment.config().learner.slide,
+        end_rule: ends.rule,
+    };
+    let tests = test_set(experiment);
+    let signals = exact_signals(&plant, &tests);
+    Ok(evaluate_with(learner, &plant, world, &tests, signals.as_deref(), &evaluation, true, pool)
+        .by_corrections)
+}

@@ -15,7 +15,7 @@ pub use checkpoint::{
     CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState, Seal, StoredOptions, fnv1a,
 };
 pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Task, Training};
-pub use evaluate::{CorrectionsError, Evaluation, evaluate, test_set};
+pub use evaluate::{CorrectionsError, Evaluation, corrections_errors, evaluate, test_set};
 pub use load::LoadError;
 pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};
 pub use run::{

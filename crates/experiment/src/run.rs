@@ -339,8 +339,11 @@ fn drive(
                         network,
                     })
                 };
-                let approach =
-                    if strategy.config().line_servo.is_some() { Approach::LineServo } else { Approach::SlidOut };
+                let approach = if strategy.config().line_servo.is_some() {
+                    Approach::LineServo
+                } else {
+                    Approach::SlidOut
+                };
                 let Some(slid_out) = result(&learner, &slid, approach, report.last().clone(), observer)
                 else {
                     return Ok(Outcome::Stopped(Box::new(end.sealed())));
@@ -374,9 +377,13 @@ fn drive(
                     let Trained::Finished(direct_report, direct_learner, _) = done else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
-                    let Some(direct) =
-                        result(&direct_learner, &centre, Approach::Direct, direct_report.last().clone(), observer)
-                    else {
+                    let Some(direct) = result(
+                        &direct_learner,
+                        &centre,
+                        Approach::Direct,
+                        direct_report.last().clone(),
+                        observer,
+                    ) else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
                     report.grasps.push(direct);

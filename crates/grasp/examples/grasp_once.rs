@@ -97,7 +97,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut test_rng = ChaCha8Rng::seed_from_u64(2);
     let tests: Vec<_> = (0..300).map(|_| world.sample_cylinder(&mut test_rng)).collect();
-    let (stats, _) = grasp_stats(&learner, &slid, &centre, &world, &strategy, Approach::SlidOut, &tests, &mut rng);
+    let (stats, _) =
+        grasp_stats(&learner, &slid, &centre, &world, &strategy, Approach::SlidOut, &tests, &mut rng);
     println!(
         "over {} cylinders: success {:.1} %, pre-grasp collisions {:.1} %, approach collisions {:.1} %",
         stats.trials,
