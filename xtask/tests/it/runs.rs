@@ -111,3 +111,47 @@ fn analyse_reports_every_leaf_of_a_trained_learner() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("not a results folder"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_beyond_run_reports_errors_by_corrections_and_feedback_draws_them() {
+    let tmp = TempDir::new("beyond");
+    let out = tmp.path("run");
+    let o = xtask(&["run", "configs/beyond.ron", "--steps", "1000", "--no-figures", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("summary.json")).unwrap())
+            .unwrap();
+    let by = summary["final"]["by_corrections"].as_array().unwrap();
+    let ks: Vec<u64> = by.iter().map(|k| k["corrections"].as_u64().unwrap()).collect();
+    assert_eq!(ks, [1, 2, 3, 5, 10]);
+    for k in by {
+        for key in [
+            "position_m",
+            "position_pct_of_workspace",
+            "orientation_deg",
+            "median_position_pct",
+            "share_carrying_95pct",
+        ] {
+            assert!(k[key].as_f64().is_some_and(f64::is_finite), "{key}: {k}");
+        }
+    }
+    let ends = &summary["special_end"];
+    assert_eq!(ends["rule"], "learned");
+    assert!(ends["agreement_with_branch"].as_f64().unwrap() > 0.97, "{ends}");
+    assert!(ends["calibration_moves"].as_u64().unwrap() >= 5000);
+    assert_eq!(summary["budget"]["calibration_moves"], ends["calibration_moves"]);
+    let csv = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with(",position_pct_k10,orientation_deg_k10,median_position_pct_k10"), "{header}");
+    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == header.split(',').count()));
+    let stem = tmp.path("feedback");
+    let o = xtask(&["feedback", &out, "--corrections", "1,3,10", "--out", &stem]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fb: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{stem}.json")).unwrap()).unwrap();
+    // The same learner and test set: the same errors as the run's own report.
+    assert_eq!(fb[0]["by_corrections"][2]["position_m"], by[4]["position_m"]);
+    assert!(Path::new(&format!("{stem}.png")).is_file());
+    let o = xtask(&["feedback", &out, "--corrections", "3,1", "--out", &stem]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -4,6 +4,7 @@
 
 #[allow(unsafe_code)] // the counting allocator of the no-allocation test
 mod allocation;
+mod beyond;
 mod grasping;
 mod reaching;
 mod reliability;
