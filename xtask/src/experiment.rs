@@ -398,7 +398,7 @@ fn summary_json(
             "failed_tests": last.failed,
             "by_corrections": last.by_corrections,
         },
-        "special_end": report.special_end.map(|e| serde_json::json!({
+        "special_end": report.special_end.as_deref().map(|e| serde_json::json!({
             "rule": match e.rule { grasp::EndRule::Book => "book", grasp::EndRule::Score(_) => "learned" },
             "calibration_moves": e.calibration.map(|c| c.moves),
             "calibration_unseen": e.calibration.map(|c| c.unseen),
@@ -409,7 +409,7 @@ fn summary_json(
         })),
         "budget": serde_json::json!({
             "training_trials": config.steps,
-            "calibration_moves": report.special_end.and_then(|e| e.calibration).map_or(0, |c| c.moves),
+            "calibration_moves": report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves),
         }),
         "skipped_training_cylinders": report.skipped_steps,
         "grasps": report.grasps.iter().map(|g| serde_json::json!({

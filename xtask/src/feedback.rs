@@ -84,6 +84,9 @@ impl Feedback {
     }
 }
 
+/// Which error of a [`CorrectionsError`] a panel shows.
+type Measure = fn(&CorrectionsError) -> Option<f64>;
+
 /// Colours of the series, in order.
 const COLOURS: [&str; 6] = ["#1f4e9c", "#b5351b", "#2e8540", "#7a3f9d", "#c28a00", "#444444"];
 
@@ -105,7 +108,7 @@ fn figure(series: &[Series]) -> String {
         };
         Panel { left: left + index as f64 * (w + gap), top, width: w, height: h, x, y: (lo, hi) }
     };
-    let parts: [(&str, &str, fn(&CorrectionsError) -> Option<f64>); 2] = [
+    let parts: [(&str, &str, Measure); 2] = [
         ("positioning error (% of workspace length)", "positioning error", |c| {
             Some(c.position_pct_of_workspace)
         }),

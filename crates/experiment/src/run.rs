@@ -42,7 +42,7 @@ pub struct RunReport {
     /// reports of a stopped run.
     pub learner: Option<LearnerState>,
     /// The special-end rule in use and how well it agrees with the arm's branch (gripper task).
-    pub special_end: Option<SpecialEndReport>,
+    pub special_end: Option<Box<SpecialEndReport>>,
 }
 
 /// The special-end rule of a run: the calibration that learned it, if any, and its agreement
@@ -313,7 +313,7 @@ fn drive(
                 Trained::Finished(report, learner, end) => (report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
-            report.special_end = Some(ends);
+            report.special_end = Some(Box::new(ends));
             if let Some(strategy) = experiment.grasp() {
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.

@@ -12,8 +12,9 @@ pub use grasp_config::{GraspConfig, GraspStrategy, LineServo, MAX_LIFT, MIN_PATH
 pub use local_linear_map::ConfigError;
 pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
 pub use special_end::{
-    CALIBRATION_JOINTS, Calibration, CalibrationError, MAX_CALIBRATION_POSTURES, SpecialEnd,
-    branch_agreement, branch_sign, calibrate, on_branch,
+    CALIBRATION_JOINTS, CALIBRATION_MARGIN, CALIBRATION_STEP, Calibration, CalibrationError,
+    MAX_CALIBRATION_POSTURES, REGION_CYLINDERS, SpecialEnd, branch_agreement, branch_sign, calibrate,
+    on_branch,
 };
 pub use stereo::EndRule;
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats, grasp_stats_until};

@@ -14,7 +14,7 @@ fn the_beyond_config_learns_its_rule_and_its_errors_fall_with_the_corrections() 
     assert_eq!(c.learner.special_end, SpecialEnd::Learned { postures: 5000 });
     assert_eq!(c.learner.neighbour_targets, NeighbourTargets::Shifted);
     let report = run(&checked(&c), &mut |_| {}).unwrap();
-    let ends: SpecialEndReport = report.special_end.unwrap();
+    let ends: SpecialEndReport = **report.special_end.as_ref().unwrap();
     assert!(matches!(ends.rule, EndRule::Score(_)));
     let calibration = ends.calibration.unwrap();
     assert_eq!(calibration.kept, 5000);
@@ -51,7 +51,7 @@ fn the_chapter12_config_is_unchanged_by_the_options() {
     assert!(c.evaluation.report_corrections.is_empty());
     let short = short(c, 500, 50);
     let report = run(&checked(&short), &mut |_| {}).unwrap();
-    let ends = report.special_end.unwrap();
+    let ends = report.special_end.as_ref().unwrap();
     assert_eq!(ends.rule, EndRule::Book);
     assert!(ends.calibration.is_none());
     assert!(report.last().by_corrections.is_empty());
