@@ -1,7 +1,6 @@
 //! `cargo xtask run CONFIG` and `cargo xtask resume DIR`: parse and check the experiment, run
 //! it with checkpoints and Ctrl-C handling, write its results.
 
-use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -256,10 +255,10 @@ impl Common {
             }
             Outcome::Finished(report) => {
                 claim.keep();
-                write_atomic(&out.join("metrics.csv"), metrics_csv(&report).as_bytes())?;
+                write_atomic(&out.join("metrics.csv"), crate::outputs::metrics_csv(&report).as_bytes())?;
                 write_atomic(
                     &out.join("summary.json"),
-                    summary_json(config, &report, wall, options.threads)?.as_bytes(),
+                    crate::outputs::summary_json(config, &report, wall, options.threads)?.as_bytes(),
                 )?;
                 if let Some(state) = &report.learner {
                     let saved = experiment::SavedLearner::new(experiment, state.clone());
@@ -326,103 +325,5 @@ fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Resul
         learner: None,
         special_end: None,
     };
-    write_atomic(&out.join("metrics.csv"), metrics_csv(&partial).as_bytes())
-}
-
-/// One row per test: step, errors, per-level quantisation errors.
-fn metrics_csv(report: &RunReport) -> String {
-    let depth = report.evaluations.first().map_or(0, |e| e.quantisation.len());
-    let mut s =
-        String::from("step,position_m,position_pct,orientation_deg,gross_position_m,gross_orientation_deg");
-    for k in 0..depth {
-        let _ = write!(s, ",quantisation_level{k}");
-    }
-    s.push_str(",failed");
-    let reported: Vec<usize> = report
-        .evaluations
-        .first()
-        .map_or(Vec::new(), |e| e.by_corrections.iter().map(|c| c.corrections).collect());
-    for k in &reported {
-        let _ = write!(s, ",position_pct_k{k},orientation_deg_k{k},median_position_pct_k{k}");
-    }
-    s.push('\n');
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
-    for e in &report.evaluations {
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{}",
-            e.step,
-            e.position_m,
-            e.position_pct,
-            opt(e.orientation_deg),
-            e.gross_position_m,
-            opt(e.gross_orientation_deg)
-        );
-        for q in &e.quantisation {
-            let _ = write!(s, ",{q}");
-        }
-        let _ = write!(s, ",{}", e.failed);
-        for c in &e.by_corrections {
-            let _ = write!(
-                s,
-                ",{},{},{}",
-                c.position_pct_of_workspace,
-                opt(c.orientation_deg),
-                c.median_position_pct
-            );
-        }
-        s.push('\n');
-    }
-    s
-}
-
-fn summary_json(
-    config: &ExperimentConfig,
-    report: &RunReport,
-    wall: f64,
-    threads: usize,
-) -> Result<String, Failure> {
-    let last = report.last();
-    let value = serde_json::json!({
-        "name": config.name,
-        "seed": config.seed,
-        "steps": config.steps,
-        "final": {
-            "step": last.step,
-            "position_m": last.position_m,
-            "position_pct_of_workspace": last.position_pct,
-            "orientation_deg": last.orientation_deg,
-            "gross_position_m": last.gross_position_m,
-            "gross_orientation_deg": last.gross_orientation_deg,
-            "quantisation": last.quantisation,
-            "failed_tests": last.failed,
-            "by_corrections": last.by_corrections,
-        },
-        "special_end": report.special_end.as_deref().map(|e| serde_json::json!({
-            "rule": match e.rule { grasp::EndRule::Book => "book", grasp::EndRule::Score(_) => "learned" },
-            "calibration_moves": e.calibration.map(|c| c.moves),
-            "calibration_unseen": e.calibration.map(|c| c.unseen),
-            "agreement_with_branch": e.agreement_with_branch,
-            "book_agreement_with_branch": e.book_agreement_with_branch,
-            "axes": experiment::AGREEMENT_AXES,
-            "weights": match e.rule { grasp::EndRule::Book => None, grasp::EndRule::Score(s) => Some(s.weights().to_vec()) },
-        })),
-        "budget": serde_json::json!({
-            "training_trials": config.steps,
-            "calibration_moves": report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves),
-        }),
-        "skipped_training_cylinders": report.skipped_steps,
-        "grasps": report.grasps.iter().map(|g| serde_json::json!({
-            "stats": g.stats,
-            "network_final_test": {
-                "position_m": g.network.position_m,
-                "position_pct_of_workspace": g.network.position_pct,
-                "orientation_deg": g.network.orientation_deg,
-            },
-        })).collect::<Vec<_>>(),
-        "wall_time_s": wall,
-        "threads": threads,
-        "config": config,
-    });
-    serde_json::to_string_pretty(&value).map_err(|e| Failure::Other(format!("summary.json: {e}")))
+    write_atomic(&out.join("metrics.csv"), crate::outputs::metrics_csv(&partial).as_bytes())
 }

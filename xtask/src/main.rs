@@ -6,6 +6,7 @@ mod experiment;
 mod feedback;
 mod figures;
 mod files;
+mod outputs;
 mod svg;
 
 use std::path::PathBuf;

@@ -8,6 +8,7 @@ pub mod limits;
 mod load;
 mod run;
 mod saved;
+mod special_end;
 mod train;
 
 pub use check::{Controller, Experiment};
@@ -19,8 +20,9 @@ pub use evaluate::{CorrectionsError, Evaluation, corrections_errors, evaluate, t
 pub use load::LoadError;
 pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};
 pub use run::{
-    AGREEMENT_AXES, Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot,
-    SpecialEndReport, resume, run, run_with_options, special_end,
+    Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
+    run_with_options,
 };
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
+pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};
 pub use train::MAX_UNSEEN_IN_A_ROW;

@@ -4,16 +4,14 @@
 
 use std::fmt;
 
-use grasp::{
-    Approach, Calibration, Cylinder, EndRule, GraspOutcome, GraspStats, GripperPlant, SpecialEnd, WristPlant,
-    grasp_stats_until,
-};
+use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats_until};
 use local_linear_map::{ConfigError, Learner, LearnerState};
 use nested_som::NestedSom;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
+use crate::special_end::{SpecialEndReport, special_end};
 use crate::train::{Trained, Training, train};
 use crate::{Controller, Evaluation, Experiment, test_set};
 
@@ -43,62 +41,6 @@ pub struct RunReport {
     pub learner: Option<LearnerState>,
     /// The special-end rule in use and how well it agrees with the arm's branch (gripper task).
     pub special_end: Option<Box<SpecialEndReport>>,
-}
-
-/// The special-end rule of a run: the calibration that learned it, if any, and its agreement
-/// with the arm's branch.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpecialEndReport {
-    /// The rule.
-    pub rule: EndRule,
-    /// The calibration phase, for a learned rule.
-    pub calibration: Option<Calibration>,
-    /// Share of [`AGREEMENT_AXES`] random cylinders on which the rule picks the end that the
-    /// arm's branch shows, `(2r + z).e > 0`.
-    pub agreement_with_branch: f64,
-    /// The same for the book's rule, for comparison.
-    pub book_agreement_with_branch: f64,
-}
-
-/// Random cylinders over which a rule's agreement with the branch is measured.
-pub const AGREEMENT_AXES: usize = 100_000;
-
-/// Seed stream of the calibration phase (the training cylinders use stream 0 of the run's seed).
-const CALIBRATION_STREAM: u64 = 0x5e;
-
-/// Seed stream of the agreement measure.
-const AGREEMENT_STREAM: u64 = 0xa9;
-
-/// The special-end rule an experiment asks for: the book's, or one learned by the calibration
-/// phase (deterministic for the run's seed, so a resumed run learns the same rule), with its
-/// agreement with the branch.
-///
-/// # Errors
-/// If the calibration fails.
-pub fn special_end(experiment: &Experiment) -> Result<SpecialEndReport, RunError> {
-    let config = experiment.config();
-    let world = experiment.world();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    rng.set_stream(CALIBRATION_STREAM);
-    let (rule, calibration) = match config.learner.special_end {
-        SpecialEnd::Book => (EndRule::Book, None),
-        SpecialEnd::Learned { postures } => {
-            let c = grasp::calibrate(world, postures, &mut rng)
-                .map_err(|e| RunError::Calibration(e.to_string()))?;
-            (c.rule, Some(c))
-        }
-    };
-    let agreement = |rule: &EndRule| {
-        let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed);
-        rng.set_stream(AGREEMENT_STREAM);
-        grasp::branch_agreement(world, rule, AGREEMENT_AXES, &mut rng)
-    };
-    Ok(SpecialEndReport {
-        rule,
-        calibration,
-        agreement_with_branch: agreement(&rule),
-        book_agreement_with_branch: agreement(&EndRule::Book),
-    })
 }
 
 /// The grasp tests of one strategy.
