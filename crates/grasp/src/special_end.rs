@@ -50,10 +50,10 @@ impl SpecialEnd {
     }
 }
 
-/// Joint angles the calibration draws from, uniformly: `theta1` in [-0.9, 0.9], `theta2` in
+/// Joint angles the calibration draws from, uniformly: `theta1` in [-pi, pi] (any direction), `theta2` in
 /// [-0.6, 1.2], `theta3` in [-3, 0], `beta1` and `beta2` in [-pi, pi].
 pub const CALIBRATION_JOINTS: [(f64, f64); 5] = [
-    (-0.9, 0.9),
+    (-std::f64::consts::PI, std::f64::consts::PI),
     (-0.6, 1.2),
     (-3.0, 0.0),
     (-std::f64::consts::PI, std::f64::consts::PI),

@@ -96,16 +96,18 @@ pub const MIN_FIT_SAMPLES: usize = 40;
 /// Settings of the ridge logistic regression.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitSettings {
-    /// Ridge penalty `lambda` on the weights of the RMS-scaled features (mean loss).
+    /// Ridge penalty `lambda` on the weights of the RMS-scaled features, added to the mean
+    /// logistic loss (a penalty on the summed loss is `lambda` times the number of samples).
     pub lambda: f64,
     /// Most Newton steps.
     pub newton_steps: usize,
 }
 
 impl Default for FitSettings {
-    /// `lambda = 1e-4`, up to 30 Newton steps.
+    /// `lambda = 1e-6`, up to 30 Newton steps. (For the gripper's calibration, 5000
+    /// observations: 1e-4 leaves 0.9 % of axes on the wrong end, 1e-6 0.6 %; below, no gain.)
     fn default() -> Self {
-        Self { lambda: 1e-4, newton_steps: 30 }
+        Self { lambda: 1e-6, newton_steps: 30 }
     }
 }
 

@@ -138,7 +138,7 @@ fn a_beyond_run_reports_errors_by_corrections_and_feedback_draws_them() {
     let ends = &summary["special_end"];
     assert_eq!(ends["rule"], "learned");
     assert!(ends["agreement_with_branch"].as_f64().unwrap() > 0.97, "{ends}");
-    assert!(ends["calibration_moves"].as_u64().unwrap() >= 5000);
+    assert!(ends["calibration_moves"].as_u64().unwrap() >= 10_000);
     assert_eq!(summary["budget"]["calibration_moves"], ends["calibration_moves"]);
     let csv = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
     let header = csv.lines().next().unwrap();

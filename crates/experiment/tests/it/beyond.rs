@@ -11,15 +11,15 @@ use crate::{checked, config};
 #[test]
 fn the_beyond_config_learns_its_rule_and_its_errors_fall_with_the_corrections() {
     let c = short(config("beyond"), 3000, 300);
-    assert_eq!(c.learner.special_end, SpecialEnd::Learned { postures: 5000 });
+    assert_eq!(c.learner.special_end, SpecialEnd::Learned { postures: 10_000 });
     assert_eq!(c.learner.neighbour_targets, NeighbourTargets::Shifted);
     let report = run(&checked(&c), &mut |_| {}).unwrap();
     let ends: SpecialEndReport = **report.special_end.as_ref().unwrap();
     assert!(matches!(ends.rule, EndRule::Score(_)));
     let calibration = ends.calibration.unwrap();
-    assert_eq!(calibration.kept, 5000);
-    assert!(calibration.moves >= 5000, "{calibration:?}");
-    // Measured: 99.1-99.4 % against the book's 83 %.
+    assert_eq!(calibration.kept, 10_000);
+    assert!(calibration.moves >= 10_000, "{calibration:?}");
+    // Measured: 99.4-99.6 % against the book's 83 %.
     assert!(ends.agreement_with_branch >= 0.985, "{ends:?}");
     assert!((0.80..0.86).contains(&ends.book_agreement_with_branch), "{ends:?}");
     let last = report.last();
