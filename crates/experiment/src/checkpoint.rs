@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Evaluation, Experiment, ExperimentConfig, Snapshot};
 
-/// The checkpoint format this crate writes and reads (2: sealed, with the run's options).
-pub const CHECKPOINT_VERSION: u32 = 2;
+/// The checkpoint format this crate writes and reads (2: sealed, with the run's options; 3: the
+/// options of the special-end rule, the neighbour targets, the reported corrections and the
+/// grasp approach in the config).
+pub const CHECKPOINT_VERSION: u32 = 3;
 
 /// 64-bit FNV-1a of `bytes`, as 16 hex digits: a checksum against damage and edits.
 #[must_use]

@@ -66,6 +66,9 @@ pub struct Cost {
     pub seconds: f64,
     /// The field whose value drives the memory most.
     pub memory_driver: &'static str,
+    /// The field whose value drives the time most: `steps`, or the calibration's postures
+    /// when it outweighs the rest.
+    pub time_driver: &'static str,
 }
 
 /// Estimates the cost of `config` (whose network and sizes have been checked), for signals of
@@ -102,6 +105,15 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let trial =
         c.search_values * SECONDS_PER_VALUE + (e.test_corrections() as f64 + 2.0) * SECONDS_PER_OBSERVATION;
     let mut seconds = config.steps as f64 * step + tests * cylinders * trial;
+    // A learned special-end rule: at worst every calibration move observes three points; the
+    // fit is a 20x20 Newton step per observation.
+    let calibration = match config.learner.special_end {
+        grasp::SpecialEnd::Learned { postures } => {
+            grasp::max_calibration_moves(postures) as f64 * 3.0 * SECONDS_PER_OBSERVATION
+                + postures as f64 * 30.0 * 400.0 * SECONDS_PER_VALUE
+        }
+        grasp::SpecialEnd::Book => 0.0,
+    };
     if let Some(g) = grasp {
         let checks = (TYPICAL_PATH_METRES / g.path_resolution).min(grasp::collision::MAX_PATH_CHECKS as f64);
         seconds += cylinders * moves * (checks * SECONDS_PER_PATH_CHECK + SECONDS_PER_OBSERVATION);
@@ -109,7 +121,9 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
             seconds += config.steps as f64 * step + tests * cylinders * trial;
         }
     }
-    Cost { memory_bytes, seconds, memory_driver }
+    let time_driver = if calibration > seconds { "learner.special_end.postures" } else { "steps" };
+    seconds += calibration;
+    Cost { memory_bytes, seconds, memory_driver, time_driver }
 }
 
 /// Sizes of a controller's network.
@@ -147,7 +161,7 @@ fn controller_sizes(params: &ControllerParams) -> Sizes {
 ///
 /// # Errors
 /// At the field that drives the cost most (`network`, `steps`, `evaluation.cylinders`, ...)
-/// for memory; `steps` for time.
+/// for memory; `steps` (or `learner.special_end.postures`) for time.
 pub fn check_cost(
     config: &ExperimentConfig,
     input_dim: usize,
@@ -167,9 +181,9 @@ pub fn check_cost(
     }
     if cost.seconds.is_nan() || cost.seconds > budget.seconds {
         return Err(ConfigError::new(
-            "steps",
+            cost.time_driver,
             format!(
-                "the experiment is estimated to take {:.3e} s (training steps, tests every evaluation.every steps, grasps), more than the limit of {} s (a longer run can be given a larger budget: `cargo xtask run --time-budget SECONDS`)",
+                "the experiment is estimated to take {:.3e} s (calibration, training steps, tests every evaluation.every steps, grasps), more than the limit of {} s (a longer run can be given a larger budget: `cargo xtask run --time-budget SECONDS`)",
                 cost.seconds, budget.seconds
             ),
         ));

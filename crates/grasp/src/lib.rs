@@ -14,7 +14,7 @@ pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
 pub use special_end::{
     CALIBRATION_JOINTS, CALIBRATION_MARGIN, CALIBRATION_STEP, Calibration, CalibrationError,
     MAX_CALIBRATION_POSTURES, REGION_CYLINDERS, SpecialEnd, branch_agreement, branch_sign, calibrate,
-    on_branch,
+    max_calibration_moves, on_branch,
 };
 pub use stereo::EndRule;
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats, grasp_stats_until};

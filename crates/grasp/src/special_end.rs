@@ -88,7 +88,8 @@ pub struct Calibration {
 /// Why a calibration failed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CalibrationError {
-    /// Too few postures could be observed; how many were.
+    /// Too few postures showed the gripper inside the cylinders' image region (or too few
+    /// cylinders were seen to find that region: `moves` is then 0).
     TooFewSeen {
         /// Observations made.
         seen: usize,
@@ -104,7 +105,7 @@ impl std::fmt::Display for CalibrationError {
         match self {
             Self::TooFewSeen { seen, moves } => write!(
                 f,
-                "the cameras saw the gripper in {seen} of {moves} calibration postures; the fit needs {MIN_FIT_SAMPLES}"
+                "{seen} of {moves} calibration postures showed the gripper inside the image region of the cylinders; the fit needs {MIN_FIT_SAMPLES}"
             ),
             Self::Fit(e) => write!(f, "special-end fit: {e}"),
         }
@@ -138,9 +139,12 @@ pub const REGION_CYLINDERS: usize = 1000;
 ///    the light at `P + h n` minus that at `P - h n`, normalised: it points to the branch's
 ///    special end); an [`EndScore`] is fitted by ridge logistic regression.
 ///
+/// The walk gives up after [`max_calibration_moves`] moves; if it has kept at least
+/// [`MIN_FIT_SAMPLES`] observations by then, it fits those ([`Calibration::kept`] says how many).
+///
 /// # Errors
 /// If the cylinders or the gripper cannot be seen often enough (fewer than
-/// [`MIN_FIT_SAMPLES`] observations in `100 * postures` moves), or the fit fails.
+/// [`MIN_FIT_SAMPLES`] observations inside the region), or the fit fails.
 pub fn calibrate<R: Rng + ?Sized>(
     world: &World,
     postures: usize,
@@ -154,8 +158,11 @@ pub fn calibrate<R: Rng + ?Sized>(
     let mut samples: Vec<(Vector4<f64>, Vector4<f64>)> = Vec::with_capacity(postures);
     let (mut moves, mut rejected, mut unseen) = (0, 0, 0);
     let mut current: Option<Joints> = None;
-    let max_moves = postures.saturating_mul(100);
-    while samples.len() < postures && moves < max_moves {
+    let max_moves = max_calibration_moves(postures);
+    let max_draws = max_moves.saturating_mul(100);
+    let mut draws = 0usize;
+    while samples.len() < postures && moves < max_moves && draws < max_draws {
+        draws += 1;
         let phi = match current {
             None => Joints::from_fn(|i, _| {
                 let (lo, hi) = CALIBRATION_JOINTS[i];
@@ -192,6 +199,13 @@ pub fn calibrate<R: Rng + ?Sized>(
     }
     let score = EndScore::fit(&samples, &FitSettings::default()).map_err(CalibrationError::Fit)?;
     Ok(Calibration { rule: EndRule::Score(score), moves, rejected, unseen, kept: samples.len() })
+}
+
+/// The most moves a calibration of `postures` observations makes before it gives up:
+/// `20 postures + 100,000` (the default world needs about 3 per observation).
+#[must_use]
+pub const fn max_calibration_moves(postures: usize) -> usize {
+    postures.saturating_mul(20).saturating_add(100_000)
 }
 
 /// The box of the centre images of [`REGION_CYLINDERS`] presented cylinders, widened by

@@ -83,7 +83,7 @@ fn interrupted_run_resumes(signal: nix::sys::signal::Signal, code: i32) {
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
     let step = cp["learner"]["step"].as_u64().unwrap();
     assert!(step > 20_000 && step < 400_000, "stopped at step {step}");
-    assert_eq!(cp["format_version"], 2);
+    assert_eq!(cp["format_version"], 3);
     assert_eq!(cp["options"]["checkpoint_every"], 20000, "the run's options are kept");
     let o = xtask(&["resume", &out, "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -119,9 +119,9 @@ fn a_damaged_checkpoint_is_refused() {
         ("\"step\":20}", "\"step\":19}", "edited or damaged"),
         ("\"seed\":1,", "\"seed\":2,", "edited or damaged"),
         (
-            "\"format_version\":2",
+            "\"format_version\":3",
             "\"format_version\":7",
-            "format_version: 7 is not the supported checkpoint version 2",
+            "format_version: 7 is not the supported checkpoint version 3",
         ),
         ("\"word_pos\":[", "\"word_pos\":[1", "edited or damaged"),
     ];
