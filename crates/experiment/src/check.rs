@@ -278,15 +278,18 @@ fn check_name(name: &str) -> Result<(), ConfigError> {
 }
 
 /// Each level's slice lies within one part of the task's signal: the position part (the
-/// images of a point, 0..4) or, with the gripper, the orientation part (4..8).
+/// images of a point, 0..4) or, with the gripper, the orientation part (4..8); or it is the
+/// whole signal (a flat map).
 fn check_layout(config: &ExperimentConfig) -> Result<(), ConfigError> {
     for (k, level) in config.network.levels.iter().enumerate() {
         let r = &level.input;
-        if r.start < 4 && r.end > 4 {
+        // The whole signal (a flat map over position and orientation) is a slice of its own.
+        let whole = r.start == 0 && r.end == config.task.input_dim();
+        if r.start < 4 && r.end > 4 && !whole {
             return Err(ConfigError::new(
                 format!("network.levels[{k}].input"),
                 format!(
-                    "slice {}..{} mixes the position part 0..4 and the orientation part 4..8 of the signal",
+                    "slice {}..{} mixes the position part 0..4 and the orientation part 4..8 of the signal (only the whole signal 0..8 may take both)",
                     r.start, r.end
                 ),
             ));

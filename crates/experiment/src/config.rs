@@ -185,6 +185,7 @@ impl ExperimentConfig {
                     level(vec![3, 3], 4..8, exp(1.0, 0.1), LevelInit::Uniform { low: -1.0, high: 1.0 }),
                 ],
                 cutoff: 0.0,
+                shared_slice: nested_som::SharedSlice::Coarsest,
             },
             learner: LearnerConfig {
                 output_rate: exp(0.8, 0.4),

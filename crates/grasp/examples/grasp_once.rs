@@ -38,6 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 level(vec![3, 3], 4..8, exp(1.0, 0.1), LevelInit::Uniform { low: -1.0, high: 1.0 }),
             ],
             cutoff: 0.0,
+            shared_slice: nested_som::SharedSlice::Coarsest,
         },
         output_rate: exp(0.8, 0.4),
         delta1: 1.0,

@@ -81,6 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 init: LevelInit::Samples,
             }],
             cutoff: 0.0,
+            shared_slice: nested_som::SharedSlice::Coarsest,
         },
         output_rate: Schedule::exponential(0.8, 0.3),
         delta1: 1.0,

@@ -6,7 +6,7 @@
 use std::ops::Range;
 
 use nalgebra::SVector;
-use nested_som::{HierarchySpec, LevelSpec, Schedule};
+use nested_som::{HierarchySpec, LevelSpec, Schedule, SharedSlice};
 use serde::{Deserialize, Serialize};
 
 use crate::{ConfigError, LearningRule, NeighbourTargets};
@@ -54,6 +54,10 @@ pub struct NetworkParams {
     pub levels: Vec<LevelParams>,
     /// Neighbourhood weights below this are skipped; 0 is exact.
     pub cutoff: f64,
+    /// Which level's weights a shared input component of a leaf's reference point `w~` takes
+    /// (deep hierarchies only: see [`nested_som::SharedSlice`]); the coarsest by default.
+    #[serde(default)]
+    pub shared_slice: SharedSlice,
 }
 
 impl NetworkParams {
@@ -244,6 +248,12 @@ impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
     #[must_use]
     pub fn output_rate(&self) -> Schedule {
         self.params.output_rate
+    }
+
+    /// Which level's weights a shared component of a reference point takes.
+    #[must_use]
+    pub fn shared_slice(&self) -> SharedSlice {
+        self.params.network.shared_slice
     }
 
     /// The rule of (12.10).

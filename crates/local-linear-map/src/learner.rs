@@ -3,7 +3,7 @@
 //! (gross move and corrections, no learning).
 
 use nalgebra::{SMatrix, SVector};
-use nested_som::{Neighbourhood, NestedSom, Schedule, Winner};
+use nested_som::{Neighbourhood, NestedSom, Schedule, SharedSlice, Winner};
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
@@ -63,6 +63,8 @@ pub struct Learner<const IN: usize, const OUT: usize> {
     /// Scratch of the adaptation step, allocated once.
     nb: Neighbourhood,
     rule: LearningRule,
+    /// Which level's weights a shared component of a reference point takes.
+    shared: SharedSlice,
     output_rate: Schedule,
     /// Training steps taken.
     step: usize,
@@ -137,6 +139,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             maps,
             nb,
             rule: config.rule(),
+            shared: config.shared_slice(),
             output_rate: config.output_rate(),
             step,
             steps_total: config.steps(),
@@ -229,7 +232,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         let winner = self.som.winner(u.as_slice());
         let leaf = winner.leaf();
         let mut prototype = SVector::<f64, IN>::zeros();
-        self.som.prototype_into(leaf, prototype.as_mut_slice());
+        self.som.prototype_into_by(leaf, prototype.as_mut_slice(), self.shared);
         (leaf, self.maps.gross_move(leaf, u, &prototype), winner)
     }
 
@@ -324,12 +327,12 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         match self.rule.neighbour_targets {
             NeighbourTargets::Plain => self.maps.adapt(&estimate, self.nb.outputs(), rate),
             NeighbourTargets::Shifted => {
-                let som = &self.som;
+                let (som, shared) = (&self.som, self.shared);
                 let leaf = winner.leaf();
                 let mut centre = SVector::<f64, IN>::zeros();
-                som.prototype_into(leaf, centre.as_mut_slice());
+                som.prototype_into_by(leaf, centre.as_mut_slice(), shared);
                 self.maps.adapt_shifted(&estimate, leaf, &centre, self.nb.outputs(), rate, |r, out| {
-                    som.prototype_into(r, out);
+                    som.prototype_into_by(r, out, shared);
                 });
             }
         }

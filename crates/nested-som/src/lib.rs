@@ -15,5 +15,5 @@ pub use neighbourhood::{Neighbourhood, NodeWeights};
 pub use persist::{FORMAT_VERSION, SavedNestedSom};
 pub use schedule::Schedule;
 pub use som::NestedSom;
-pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SpecError};
+pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SharedSlice, SpecError};
 pub use winner::Winner;

@@ -4,7 +4,7 @@
 use rand::{Rng, RngExt};
 
 use crate::winner::distance2;
-use crate::{HierarchySpec, Lattice, LevelSpec, SpecError};
+use crate::{HierarchySpec, Lattice, LevelSpec, MAX_DEPTH, SharedSlice, SpecError};
 
 /// One level's state: its lattice and the weights of all its nodes.
 #[derive(Clone, Debug, PartialEq)]
@@ -227,15 +227,39 @@ impl NestedSom {
     /// holds the weights of the leaf's ancestor at that level (for the chapter-12 map,
     /// `w~_sq = (w_s, z_sq)`). Components no level sees are left as they are.
     ///
+    /// Where two levels see the same components (a deep hierarchy whose coarse and fine levels
+    /// both cover the image positions), the **coarsest** level's weights are taken
+    /// ([`SharedSlice::Coarsest`]); [`NestedSom::prototype_into_by`] takes either.
+    ///
     /// # Panics
     /// If `out` does not have `input_dim` components or `leaf` is out of range.
     #[track_caller]
     pub fn prototype_into(&self, leaf: usize, out: &mut [f64]) {
+        self.prototype_into_by(leaf, out, SharedSlice::Coarsest);
+    }
+
+    /// As [`NestedSom::prototype_into`], with `shared` saying which level's weights a shared
+    /// component takes.
+    ///
+    /// # Panics
+    /// If `out` does not have `input_dim` components or `leaf` is out of range.
+    #[track_caller]
+    pub fn prototype_into_by(&self, leaf: usize, out: &mut [f64], shared: SharedSlice) {
         assert_eq!(out.len(), self.input_dim, "output has the wrong dimension");
+        // The ancestors of `leaf`, finest first; the level written last wins a shared slice.
+        let mut nodes = [0usize; MAX_DEPTH];
         let mut node = leaf;
-        for level in self.levels.iter().rev() {
-            out[level.spec.input.clone()].copy_from_slice(level.weight(node));
+        for (k, level) in self.levels.iter().enumerate().rev() {
+            nodes[k] = node;
             node /= level.lattice.size();
+        }
+        let mut write = |k: usize| {
+            let level = &self.levels[k];
+            out[level.spec.input.clone()].copy_from_slice(level.weight(nodes[k]));
+        };
+        match shared {
+            SharedSlice::Coarsest => (0..self.levels.len()).rev().for_each(&mut write),
+            SharedSlice::Finest => (0..self.levels.len()).for_each(&mut write),
         }
     }
 

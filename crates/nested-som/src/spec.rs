@@ -123,3 +123,18 @@ impl fmt::Display for SpecError {
 }
 
 impl std::error::Error for SpecError {}
+
+/// Which level's weights a component of a leaf's prototype takes when several levels see it
+/// (a deep hierarchy whose coarse and fine levels both cover the same slice of the input):
+/// the reference point `w~` of a local linear map in [`crate::NestedSom::prototype_into_by`].
+/// With one level per slice, as in chapter 12, both give the same prototype.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum SharedSlice {
+    /// The coarsest level's (the top-most that sees the component): the default, and the
+    /// better choice in the deep chapter-12 hierarchy of `configs/deep.ron` (0.60 % against
+    /// 0.88 % in an independent implementation).
+    #[default]
+    Coarsest,
+    /// The finest level's (the leaf-most that sees the component).
+    Finest,
+}

@@ -113,6 +113,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
             ],
             cutoff: 0.0,
+            shared_slice: nested_som::SharedSlice::Coarsest,
         },
         output_rate: exp(0.8, 0.3),
         delta1: 1.0,

@@ -112,3 +112,17 @@ fn the_chapter12_file_is_the_seed_experiment() {
     assert_eq!(config("chapter12"), ExperimentConfig::chapter12());
     ExperimentConfig::chapter12().check().unwrap();
 }
+
+#[test]
+fn in_the_deep_hierarchy_the_coarsest_reference_point_beats_the_finest() {
+    use nested_som::SharedSlice;
+    let coarse = short(config("deep"), 4000, 300);
+    assert_eq!(coarse.network.shared_slice, SharedSlice::Coarsest);
+    let mut fine = coarse.clone();
+    fine.network.shared_slice = SharedSlice::Finest;
+    let a = run(&checked(&coarse), &mut |_| {}).unwrap();
+    let b = run(&checked(&fine), &mut |_| {}).unwrap();
+    // Measured over 10,000 steps, seeds 1-3: 0.59 % against 0.84 %.
+    eprintln!("coarsest {} finest {}", a.last().position_pct, b.last().position_pct);
+    assert!(a.last().position_pct < 0.9 * b.last().position_pct, "{:?} {:?}", a.last(), b.last());
+}

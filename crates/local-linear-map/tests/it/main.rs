@@ -64,6 +64,7 @@ fn params(steps: usize) -> ControllerParams {
                 init: LevelInit::Samples,
             }],
             cutoff: 0.0,
+            shared_slice: nested_som::SharedSlice::Coarsest,
         },
         output_rate: exp(0.8, 0.3),
         delta1: 1.0,

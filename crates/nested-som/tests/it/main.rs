@@ -331,3 +331,33 @@ fn lattices_of_any_dimension() {
     let chain = nested_som::Lattice::new(&[12]);
     assert!(chain.adjacent(4, 5) && !chain.adjacent(4, 6));
 }
+
+#[test]
+fn a_shared_slice_takes_the_coarsest_or_the_finest_level_as_asked() {
+    use nested_som::SharedSlice;
+    // Two levels over the same two components, a third over its own.
+    let spec = HierarchySpec {
+        input_dim: 3,
+        levels: vec![level(vec![2], 0..2), level(vec![3], 0..2), level(vec![2], 2..3)],
+    };
+    let mut som = NestedSom::new(&spec).unwrap();
+    // Leaf 7 = top node 1, middle node 1 * 3 + 0 = 3, leaf node 3 * 2 + 1 = 7.
+    som.set_weight(0, 1, &[10.0, 11.0]);
+    som.set_weight(1, 3, &[20.0, 21.0]);
+    som.set_weight(2, 7, &[30.0]);
+    let mut out = [0.0; 3];
+    som.prototype_into(7, &mut out);
+    assert_eq!(out, [10.0, 11.0, 30.0], "the default is the coarsest level");
+    som.prototype_into_by(7, &mut out, SharedSlice::Coarsest);
+    assert_eq!(out, [10.0, 11.0, 30.0]);
+    som.prototype_into_by(7, &mut out, SharedSlice::Finest);
+    assert_eq!(out, [20.0, 21.0, 30.0]);
+    // Without shared components both give the same prototype.
+    let flat = random_map(&chapter12(), 4);
+    let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
+    for leaf in [0, 17, 503] {
+        flat.prototype_into_by(leaf, &mut a, SharedSlice::Coarsest);
+        flat.prototype_into_by(leaf, &mut b, SharedSlice::Finest);
+        assert_eq!(a, b);
+    }
+}
