@@ -43,8 +43,23 @@ pub struct Run {
     /// about four times the time taken on a 2-core machine); raise it for long runs.
     #[arg(long, value_name = "SECONDS", default_value_t = experiment::limits::MAX_SECONDS)]
     time_budget: f64,
+    /// Start from the trained learner of another run's results folder (its `learner.json`, of
+    /// the same network) at its step, instead of the initial state: to watch a trained learner
+    /// adapt to this experiment's changes.
+    #[arg(long, value_name = "RESULTS_DIR")]
+    from: Option<PathBuf>,
     #[command(flatten)]
     common: Common,
+}
+
+/// Where a run begins.
+pub(crate) enum Begin {
+    /// From the initial state.
+    Fresh,
+    /// From a checkpoint of this run.
+    Resume(Box<experiment::CheckedCheckpoint>),
+    /// From another run's trained learner.
+    State(Box<experiment::LearnerState>),
 }
 
 /// `cargo xtask resume DIR`: continue a run from its checkpoint.
@@ -107,8 +122,38 @@ impl Run {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("results/{}-seed{}", config.name, config.seed)));
+        let begin = match &self.from {
+            None => Begin::Fresh,
+            Some(dir) => {
+                let saved = crate::analyse::load(dir)?;
+                if saved.format_version != experiment::SAVED_LEARNER_VERSION {
+                    return Err(Failure::Input(format!(
+                        "--from {}: format_version {} is not the supported {}",
+                        dir.display(),
+                        saved.format_version,
+                        experiment::SAVED_LEARNER_VERSION
+                    )));
+                }
+                if saved.config.network != config.network || saved.config.task != config.task {
+                    return Err(Failure::Input(format!(
+                        "--from {}: its learner has another task or network than {}",
+                        dir.display(),
+                        self.config.display()
+                    )));
+                }
+                if saved.learner.step > config.steps {
+                    return Err(Failure::Input(format!(
+                        "--from {}: its learner has taken {} steps, past this run's {}",
+                        dir.display(),
+                        saved.learner.step,
+                        config.steps
+                    )));
+                }
+                Begin::State(Box::new(saved.learner))
+            }
+        };
         let claim = Claim::new(&out, ClaimMode::New { force: self.force })?;
-        self.common.execute(claim, &out, &experiment, None, self.time_budget)
+        self.common.execute(claim, &out, &experiment, begin, self.time_budget)
     }
 }
 
@@ -123,7 +168,7 @@ impl Resume {
         let experiment = checked.experiment().clone();
         let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
         let budget = checked.checkpoint().options.map_or(experiment::limits::MAX_SECONDS, |o| o.time_budget);
-        self.common.execute(claim, &self.dir, &experiment, Some(checked), budget)
+        self.common.execute(claim, &self.dir, &experiment, Begin::Resume(Box::new(checked)), budget)
     }
 }
 
@@ -147,12 +192,15 @@ impl Common {
         mut claim: Claim,
         out: &Path,
         experiment: &Experiment,
-        from: Option<experiment::CheckedCheckpoint>,
+        from: Begin,
         time_budget: f64,
     ) -> Result<(), Failure> {
         let config = experiment.config();
         // A resumed run goes on with the options it was started with, unless given again.
-        let resumed = from.as_ref().and_then(|c| c.checkpoint().options);
+        let resumed = match &from {
+            Begin::Resume(c) => c.checkpoint().options,
+            _ => None,
+        };
         let options = self.options(resumed)?;
         let no_figures = self.no_figures || resumed.is_some_and(|o| o.no_figures);
         let stored = StoredOptions {
@@ -223,8 +271,9 @@ impl Common {
             }
         };
         let outcome = match from {
-            None => experiment::run_with_options(experiment, &options, &mut observer),
-            Some(cp) => experiment::resume(cp, &options, &mut observer),
+            Begin::Fresh => experiment::run_with_options(experiment, &options, &mut observer),
+            Begin::Resume(cp) => experiment::resume(*cp, &options, &mut observer),
+            Begin::State(state) => experiment::run_from_state(experiment, *state, &options, &mut observer),
         };
         if kept_checkpoint.get() {
             claim.keep();
@@ -324,6 +373,7 @@ fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Resul
         grasps: Vec::new(),
         learner: None,
         special_end: None,
+        restarts: Vec::new(),
     };
     write_atomic(&out.join("metrics.csv"), crate::outputs::metrics_csv(&partial).as_bytes())
 }

@@ -1,6 +1,7 @@
 //! The figures, as SVG and PNG: Fig. 12.5 (the top lattice in both cameras' focal planes),
 //! Fig. 12.6 (one sub-lattice's orientation weights in both cameras' orientation planes) and
-//! Fig. 12.7 (both errors against training steps).
+//! Fig. 12.7 (both errors against training steps), the stroboscopic grasps and, for a run with
+//! changes, the adaptation figure (`figures/adaptation.rs`).
 
 use std::path::Path;
 
@@ -11,6 +12,8 @@ use nested_som::NestedSom;
 use crate::Failure;
 use crate::files::write_atomic;
 use crate::svg::{Panel, Svg, to_png};
+
+mod adaptation;
 
 /// Writes every figure the run supports into `out`.
 pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Result<(), Failure> {
@@ -24,6 +27,9 @@ pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Res
         save(out, "fig12_6", &svg)?;
     }
     save(out, "fig12_7", &fig12_7(config, report))?;
+    if let Some(svg) = adaptation::figure(config, report) {
+        save(out, "adaptation", &svg)?;
+    }
     if let Some(g) = report.grasps.first() {
         if let Some((c, o)) = &g.success_example {
             save(out, "fig12_9", &strobe(config, world, c, o, "Fig. 12.9: a successful grasp"))?;

@@ -17,6 +17,10 @@ pub(crate) fn metrics_csv(report: &RunReport) -> String {
         let _ = write!(s, ",quantisation_level{k}");
     }
     s.push_str(",failed");
+    let changes = report.evaluations.iter().any(|e| e.world != 0);
+    if changes {
+        s.push_str(",world");
+    }
     let reported: Vec<usize> = report
         .evaluations
         .first()
@@ -41,6 +45,9 @@ pub(crate) fn metrics_csv(report: &RunReport) -> String {
             let _ = write!(s, ",{q}");
         }
         let _ = write!(s, ",{}", e.failed);
+        if changes {
+            let _ = write!(s, ",{}", e.world);
+        }
         for c in &e.by_corrections {
             let _ = write!(
                 s,
@@ -91,6 +98,8 @@ pub(crate) fn summary_json(
             "calibration_moves": report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves),
         }),
         "skipped_training_cylinders": report.skipped_steps,
+        "adaptation": experiment::adaptation(&report.evaluations, &config.changes),
+        "schedule_restarts": report.restarts,
         "grasps": report.grasps.iter().map(|g| serde_json::json!({
             "stats": g.stats,
             "network_final_test": {

@@ -25,7 +25,9 @@ pub enum Controller {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Experiment {
     config: ExperimentConfig,
-    world: World,
+    /// The worlds of the run, `(from_step, world)`: the configured one from step 0, then one
+    /// after each change.
+    worlds: Vec<(usize, World)>,
     controller: Controller,
     grasp: Option<GraspStrategy>,
 }
@@ -37,10 +39,30 @@ impl Experiment {
         &self.config
     }
 
-    /// The world.
+    /// The world (before any change).
     #[must_use]
     pub fn world(&self) -> &World {
-        &self.world
+        &self.worlds[0].1
+    }
+
+    /// The worlds of the run, `(from_step, world)`: the configured one from step 0, then the
+    /// world after each change, from its step on.
+    #[must_use]
+    pub fn worlds(&self) -> &[(usize, World)] {
+        &self.worlds
+    }
+
+    /// The world in which the training step after `step` steps runs.
+    #[must_use]
+    pub fn world_after(&self, step: usize) -> &World {
+        &self.worlds[self.world_index_after(step)].1
+    }
+
+    /// Index into [`Experiment::worlds`] of the world in which the training step after `step`
+    /// steps runs.
+    #[must_use]
+    pub fn world_index_after(&self, step: usize) -> usize {
+        self.worlds.iter().rposition(|&(from, _)| from <= step).unwrap_or(0)
     }
 
     /// The controller's config.
@@ -76,7 +98,7 @@ impl ExperimentConfig {
             initial_posture: l.initial_posture.clone(),
             posture_noise: l.posture_noise,
             matrix_std: l.matrix_std,
-            steps: self.steps,
+            steps: self.schedule_steps.unwrap_or(self.steps),
             neighbour_targets: l.neighbour_targets,
         }
     }
@@ -98,6 +120,9 @@ impl ExperimentConfig {
     /// As [`ExperimentConfig::check`].
     pub fn check_within(self, budget: Budget) -> Result<Experiment, ConfigError> {
         check_name(&self.name)?;
+        if self.schedule_steps == Some(0) {
+            return Err(ConfigError::new("schedule_steps", "must be at least 1"));
+        }
         let world = World::new(&self.world)?;
         // The controller's paths are its own; in the file its fields sit under `learner`,
         // beside `network` and `steps`, and its input dimension is the task's.
@@ -119,7 +144,7 @@ impl ExperimentConfig {
         let l = &self.learner;
         ConfigError::finite_non_negative("learner.slide", l.slide)?;
         if self.task == Task::Gripper {
-            check_reach(&self)?;
+            check_reach(&self.world, l.slide)?;
         }
         if self.task == Task::Wrist && l.slide != 0.0 {
             return Err(ConfigError::new(
@@ -185,6 +210,23 @@ impl ExperimentConfig {
             ));
         }
         check_report_corrections(&e.report_corrections)?;
+        if let Some(r) = l.remedy {
+            if !(r.rise.is_finite() && r.rise > 1.0) {
+                return Err(ConfigError::new(
+                    "learner.remedy.rise",
+                    format!("{} must be finite and above 1", r.rise),
+                ));
+            }
+            if !(r.restart_from.is_finite() && (0.0..1.0).contains(&r.restart_from)) {
+                return Err(ConfigError::new(
+                    "learner.remedy.restart_from",
+                    format!("{} must be in [0, 1)", r.restart_from),
+                ));
+            }
+            if r.restart_over == 0 {
+                return Err(ConfigError::new("learner.remedy.restart_over", "must be at least 1"));
+            }
+        }
         l.special_end.check("learner.special_end")?;
         if self.task != Task::Gripper && l.special_end != SpecialEnd::Book {
             return Err(ConfigError::new(
@@ -225,7 +267,16 @@ impl ExperimentConfig {
             ));
         }
         check_cost(&self, self.task.input_dim(), self.task.joints(), budget)?;
-        Ok(Experiment { config: self, world, controller, grasp })
+        let (task, slide) = (self.task, l.slide);
+        let mut worlds = crate::changes::worlds(&self.world, &self.changes, self.steps, &|w| {
+            let world = World::new(w)?;
+            if task == Task::Gripper {
+                check_reach(w, slide)?;
+            }
+            Ok(world)
+        })?;
+        worlds[0].1 = world;
+        Ok(Experiment { config: self, worlds, controller, grasp })
     }
 }
 
@@ -302,21 +353,21 @@ fn check_layout(config: &ExperimentConfig) -> Result<(), ConfigError> {
 /// workspace corner some wrist position that far from it must lie within the arm's reach (a
 /// workspace inside the arm's minimum reach, or beyond its maximum, cannot be grasped in any
 /// orientation).
-fn check_reach(config: &ExperimentConfig) -> Result<(), ConfigError> {
-    let links = &config.world.links;
-    let offset = config.world.gripper.centre_offset + config.learner.slide;
+fn check_reach(world: &grasp::WorldConfig, slide: f64) -> Result<(), ConfigError> {
+    let links = &world.links;
+    let offset = world.gripper.centre_offset + slide;
     if offset >= links.max_reach() {
         return Err(ConfigError::new(
             "learner.slide",
             format!(
                 "{} plus the gripper offset {} reaches past the arm's reach {}",
-                config.learner.slide,
-                config.world.gripper.centre_offset,
+                slide,
+                world.gripper.centre_offset,
                 links.max_reach()
             ),
         ));
     }
-    for corner in config.world.workspace.corners() {
+    for corner in world.workspace.corners() {
         let d = (corner - links.shoulder).norm();
         if d - offset > links.max_reach() || d + offset < links.min_reach() {
             return Err(ConfigError::new(

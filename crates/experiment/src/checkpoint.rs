@@ -101,6 +101,12 @@ pub struct Checkpoint {
     pub skipped_steps: usize,
     /// Of which in a row just before the checkpoint.
     pub unseen_in_a_row: usize,
+    /// The remedy's averages of the error signal, `(short, long)`, if the run has a remedy.
+    #[serde(default)]
+    pub detector: Option<(f64, f64)>,
+    /// Steps at which the remedy restarted the schedules.
+    #[serde(default)]
+    pub restarts: Vec<usize>,
     /// The options the run was started with (set by the caller that writes the checkpoint).
     #[serde(default)]
     pub options: Option<StoredOptions>,

@@ -5,6 +5,8 @@
 use std::ops::Range;
 
 use grasp::{GraspConfig, SpecialEnd, WorldConfig};
+
+use crate::Change;
 use local_linear_map::{LevelInit, LevelParams, NeighbourTargets, NetworkParams};
 use nested_som::Schedule;
 use serde::{Deserialize, Serialize};
@@ -91,6 +93,39 @@ pub struct LearnerConfig {
     /// Toward what (12.11) moves the neighbours' outputs: the book's `phi*` by default.
     #[serde(default)]
     pub neighbour_targets: NeighbourTargets,
+    /// Relearning after a change: restart the schedules when the learner's own error signal
+    /// rises (absent: the schedules stay at their final values).
+    #[serde(default)]
+    pub remedy: Option<Remedy>,
+}
+
+/// A schedule restart triggered by a rise of the learner's own error signal: the position part
+/// of the residual `u~ - v~_f` left after each training step's corrective move (camera signals
+/// only). Its
+/// short average (over about [`Remedy::SHORT`] steps) is compared with its long average (about
+/// [`Remedy::LONG`] steps, frozen while the short one is above it); once the schedules have
+/// ended, a short average above `rise` times the long one restarts them from progress
+/// `restart_from`, to end again over `restart_over` steps. One restart at a time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Remedy {
+    /// Factor of the short average over the long one that triggers a restart (above 1).
+    pub rise: f64,
+    /// Progress the schedules restart from, in `[0, 1)`.
+    pub restart_from: f64,
+    /// Steps over which the restarted schedules run to their end.
+    pub restart_over: usize,
+    /// Restart only the output schedules (output rate and output neighbourhoods), not the
+    /// map's weights'.
+    #[serde(default)]
+    pub outputs_only: bool,
+}
+
+impl Remedy {
+    /// Steps of the short average.
+    pub const SHORT: f64 = 100.0;
+    /// Steps of the long average.
+    pub const LONG: f64 = 1000.0;
 }
 
 /// Testing with learning paused.
@@ -156,6 +191,13 @@ pub struct ExperimentConfig {
     /// The grasp strategy, tested after training (gripper task only); absent: no grasps.
     #[serde(default)]
     pub grasp: Option<GraspConfig>,
+    /// `t_max` of the schedules, if not `steps`: a run longer than its schedules goes on at
+    /// their final values (to watch a trained learner adapt to a change).
+    #[serde(default)]
+    pub schedule_steps: Option<usize>,
+    /// Changes of the world during training, in step order.
+    #[serde(default)]
+    pub changes: Vec<Change>,
 }
 
 impl ExperimentConfig {
@@ -198,6 +240,7 @@ impl ExperimentConfig {
                 training: Training::Reach,
                 special_end: SpecialEnd::Book,
                 neighbour_targets: NeighbourTargets::Plain,
+                remedy: None,
             },
             evaluation: EvaluationConfig {
                 every: 100,
@@ -208,6 +251,8 @@ impl ExperimentConfig {
             },
             figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
             grasp: None,
+            schedule_steps: None,
+            changes: Vec::new(),
         }
     }
 

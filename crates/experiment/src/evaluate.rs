@@ -41,6 +41,16 @@ pub struct Evaluation {
     /// from the same trials (empty if none are asked for).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub by_corrections: Vec<CorrectionsError>,
+    /// Index of the world the test ran in: 0 before the first change of the run, `i + 1` after
+    /// change `i`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub world: usize,
+}
+
+/// For serde: whether a count is 0.
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 /// The test errors after a number of corrective moves (closed-loop feedback, gain 1).
@@ -297,6 +307,7 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
         quantisation: quantisation.into_iter().map(|q| q / n_f).collect(),
         failed,
         by_corrections,
+        world: 0,
     }
 }
 

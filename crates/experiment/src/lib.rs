@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod changes;
 mod check;
 mod checkpoint;
 mod config;
@@ -11,17 +12,18 @@ mod saved;
 mod special_end;
 mod train;
 
+pub use changes::{Adaptation, Change, Link, RECOVERY_FACTOR, WorldChange, adaptation};
 pub use check::{Controller, Experiment};
 pub use checkpoint::{
     CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState, Seal, StoredOptions, fnv1a,
 };
-pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Task, Training};
+pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Remedy, Task, Training};
 pub use evaluate::{CorrectionsError, Evaluation, corrections_errors, evaluate, test_set};
 pub use load::LoadError;
 pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};
 pub use run::{
     Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
-    run_with_options,
+    run_from_state, run_with_options,
 };
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
 pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};

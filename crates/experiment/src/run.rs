@@ -4,7 +4,9 @@
 
 use std::fmt;
 
-use grasp::{Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, WristPlant, grasp_stats_until};
+use grasp::{
+    Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, World, WristPlant, grasp_stats_until,
+};
 use local_linear_map::{ConfigError, Learner, LearnerState};
 use nested_som::NestedSom;
 use rand::SeedableRng;
@@ -12,7 +14,7 @@ use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
 use crate::special_end::{SpecialEndReport, special_end};
-use crate::train::{Trained, Training, train};
+use crate::train::{Start, Trained, Training, train};
 use crate::{Controller, Evaluation, Experiment, test_set};
 
 /// The network at one step, for the figures.
@@ -41,6 +43,8 @@ pub struct RunReport {
     pub learner: Option<LearnerState>,
     /// The special-end rule in use and how well it agrees with the arm's branch (gripper task).
     pub special_end: Option<Box<SpecialEndReport>>,
+    /// Steps at which the remedy restarted the schedules.
+    pub restarts: Vec<usize>,
 }
 
 /// The grasp tests of one strategy.
@@ -150,7 +154,7 @@ pub enum Control {
 #[derive(Clone, Debug)]
 pub enum Outcome {
     /// All steps and tests done.
-    Finished(RunReport),
+    Finished(Box<RunReport>),
     /// Stopped by the observer: everything needed to go on.
     Stopped(Box<Checkpoint>),
 }
@@ -168,7 +172,7 @@ pub fn run(experiment: &Experiment, observer: &mut dyn FnMut(Event<'_>)) -> Resu
         Control::Continue
     };
     match run_with_options(experiment, &RunOptions::default(), &mut go_on)? {
-        Outcome::Finished(report) => Ok(report),
+        Outcome::Finished(report) => Ok(*report),
         Outcome::Stopped(_) => unreachable!("the observer never stops the run"),
     }
 }
@@ -182,7 +186,23 @@ pub fn run_with_options(
     options: &RunOptions,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
 ) -> Result<Outcome, RunError> {
-    drive(experiment, None, options, observer)
+    drive(experiment, Start::Fresh, options, observer)
+}
+
+/// As [`run_with_options`], starting from a learned state (another run's saved learner, of the
+/// same network) at its step instead of the initial state: to watch a trained learner adapt to
+/// the changes of this experiment. The training cylinders come from the experiment's seed.
+///
+/// # Errors
+/// If the state does not fit the config or is past its steps ([`RunError::State`]), and as
+/// [`run_with_options`].
+pub fn run_from_state(
+    experiment: &Experiment,
+    state: LearnerState,
+    options: &RunOptions,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, RunError> {
+    drive(experiment, Start::State(Box::new(state)), options, observer)
 }
 
 /// Continues a run from a checked checkpoint; the result is the same as if it had never
@@ -197,12 +217,22 @@ pub fn resume(
     observer: &mut dyn FnMut(Event<'_>) -> Control,
 ) -> Result<Outcome, RunError> {
     let CheckedCheckpoint { experiment, checkpoint } = checkpoint;
-    drive(&experiment, Some(checkpoint), options, observer)
+    drive(&experiment, Start::Checkpoint(Box::new(checkpoint)), options, observer)
 }
 
-fn drive(
-    experiment: &Experiment,
-    from: Option<Checkpoint>,
+/// The arm with gripper in world `w` as a plant whose controlled point lies `slide` out.
+fn gripper_plant(w: &World, slide: f64, end_rule: grasp::EndRule) -> GripperPlant<'_> {
+    GripperPlant { arm: w.arm(), rig: w.rig(), cylinder_length: w.cylinder().length, slide, end_rule }
+}
+
+/// The arm without gripper in world `w` as a plant.
+fn wrist_plant(w: &World) -> WristPlant<'_> {
+    WristPlant { arm: w.wrist_arm(), rig: w.rig() }
+}
+
+fn drive<'a>(
+    experiment: &'a Experiment,
+    from: Start,
     options: &RunOptions,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
 ) -> Result<Outcome, RunError> {
@@ -223,7 +253,8 @@ fn drive(
         None
     };
     let config = experiment.config();
-    let world = experiment.world();
+    // Grasps are tested in the world at the end of training.
+    let world = &experiment.worlds().last().expect("a run has a world").1;
     let mut snapshots: Vec<usize> = config.figures.snapshots.clone();
     snapshots.push(config.steps);
     snapshots.sort_unstable();
@@ -232,27 +263,29 @@ fn drive(
     match experiment.controller() {
         Controller::Gripper(controller) => {
             let ends = special_end(experiment)?;
-            let plant = |slide| GripperPlant {
-                arm: world.arm(),
-                rig: world.rig(),
-                cylinder_length: world.cylinder().length,
-                slide,
-                end_rule: ends.rule,
-            };
-            let (slid, centre) = (plant(config.learner.slide), plant(0.0));
-            let setup = Training { experiment, controller, plant: &slid, pool: pool.as_ref(), snapshots };
+            let (slide, rule) = (config.learner.slide, ends.rule);
+            let slid_in = move |w: &'a World| gripper_plant(w, slide, rule);
+            let centre_in = move |w: &'a World| gripper_plant(w, 0.0, rule);
+            let (slid, centre) = (slid_in(world), centre_in(world));
+            let setup = Training { experiment, controller, plant: &slid_in, pool: pool.as_ref(), snapshots };
             let trained = match config.learner.training {
-                crate::Training::Reach => {
-                    train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&slid, c, rng))?
-                }
+                crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
+                    l.train_step(&gripper_plant(w, slide, rule), c, rng)
+                })?,
                 crate::Training::Approach { gain } => {
-                    train(&setup, from, every, observer, &mut |l, c, rng| {
-                        l.train_step_approach(&slid, &centre, gain, c, rng)
+                    train(&setup, from, every, observer, &mut |l, w, c, rng| {
+                        l.train_step_approach(
+                            &gripper_plant(w, slide, rule),
+                            &gripper_plant(w, 0.0, rule),
+                            gain,
+                            c,
+                            rng,
+                        )
                     })?
                 }
             };
             let (mut report, learner, end) = match trained {
-                Trained::Finished(report, learner, end) => (report, learner, end),
+                Trained::Finished(report, learner, end) => (*report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
             report.special_end = Some(Box::new(ends));
@@ -303,7 +336,7 @@ fn drive(
                     let direct = Training {
                         experiment,
                         controller,
-                        plant: &centre,
+                        plant: &centre_in,
                         pool: pool.as_ref(),
                         snapshots: vec![config.steps],
                     };
@@ -314,8 +347,9 @@ fn drive(
                         Event::Step(..) => observer(Event::Phase(phase)),
                         _ => Control::Continue,
                     };
-                    let done =
-                        train(&direct, None, None, &mut ask, &mut |l, c, rng| l.train_step(&centre, c, rng))?;
+                    let done = train(&direct, Start::Fresh, None, &mut ask, &mut |l, w, c, rng| {
+                        l.train_step(&gripper_plant(w, 0.0, rule), c, rng)
+                    })?;
                     let Trained::Finished(direct_report, direct_learner, _) = done else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
                     };
@@ -331,12 +365,14 @@ fn drive(
                     report.grasps.push(direct);
                 }
             }
-            Ok(Outcome::Finished(report))
+            Ok(Outcome::Finished(Box::new(report)))
         }
         Controller::Wrist(controller) => {
-            let plant = WristPlant { arm: world.wrist_arm(), rig: world.rig() };
-            let setup = Training { experiment, controller, plant: &plant, pool: pool.as_ref(), snapshots };
-            match train(&setup, from, every, observer, &mut |l, c, rng| l.train_step(&plant, c, rng))? {
+            let plant_in = |w: &'a World| wrist_plant(w);
+            let setup = Training { experiment, controller, plant: &plant_in, pool: pool.as_ref(), snapshots };
+            match train(&setup, from, every, observer, &mut |l, w, c, rng| {
+                l.train_step(&wrist_plant(w), c, rng)
+            })? {
                 Trained::Finished(report, _, _) => Ok(Outcome::Finished(report)),
                 Trained::Stopped(cp) => Ok(Outcome::Stopped(cp)),
             }

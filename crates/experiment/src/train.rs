@@ -2,7 +2,7 @@
 //! learning paused, snapshots for the figures and checkpoints, from the start or from a
 //! checkpoint.
 
-use grasp::{Cylinder, TrialError, WorldPlant};
+use grasp::{Cylinder, TrialError, World, WorldPlant};
 use local_linear_map::{ControllerConfig, Learner};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -14,17 +14,17 @@ use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot, test_set}
 /// Training cylinders in a row that may fail (not seen) before a run gives up.
 pub const MAX_UNSEEN_IN_A_ROW: usize = 1000;
 
-/// One training step of a learner on a cylinder.
+/// One training step of a learner on a cylinder, in a world.
 pub(crate) type StepFn<'a, const IN: usize, const OUT: usize> =
-    dyn FnMut(&mut Learner<IN, OUT>, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
+    dyn FnMut(&mut Learner<IN, OUT>, &World, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
 /// What a training loop runs on.
-pub(crate) struct Training<'a, const IN: usize, const OUT: usize, P> {
-    pub(crate) experiment: &'a Experiment,
-    pub(crate) controller: &'a ControllerConfig<IN, OUT>,
-    /// The plant tests observe (the learned point's).
-    pub(crate) plant: &'a P,
-    pub(crate) pool: Option<&'a rayon::ThreadPool>,
+pub(crate) struct Training<'s, 'w, const IN: usize, const OUT: usize, P> {
+    pub(crate) experiment: &'w Experiment,
+    pub(crate) controller: &'s ControllerConfig<IN, OUT>,
+    /// The plant tests observe (the learned point's), in a world of the experiment.
+    pub(crate) plant: &'s dyn Fn(&'w World) -> P,
+    pub(crate) pool: Option<&'s rayon::ThreadPool>,
     /// Steps after which the network is kept for the figures, sorted, the last step included.
     pub(crate) snapshots: Vec<usize>,
 }
@@ -32,37 +32,64 @@ pub(crate) struct Training<'a, const IN: usize, const OUT: usize, P> {
 pub(crate) enum Trained<const IN: usize, const OUT: usize> {
     /// Training done: the report, the learner, and a checkpoint at the end (not sealed yet),
     /// from which a run stopped in a later phase resumes.
-    Finished(RunReport, Box<Learner<IN, OUT>>, Box<Checkpoint>),
+    Finished(Box<RunReport>, Box<Learner<IN, OUT>>, Box<Checkpoint>),
     Stopped(Box<Checkpoint>),
 }
 
-/// The training loop with its tests and snapshots, from the start or from a checkpoint.
-pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
-    setup: &Training<'_, IN, OUT, P>,
-    from: Option<Checkpoint>,
+/// Where a training loop starts.
+pub(crate) enum Start {
+    /// From the initial state the seed draws.
+    Fresh,
+    /// From a checkpoint of the same run.
+    Checkpoint(Box<Checkpoint>),
+    /// From a learned state (another run's), at its step, with the run's seed for the cylinders.
+    State(Box<local_linear_map::LearnerState>),
+}
+
+/// The training loop with its tests and snapshots, from the start, a checkpoint or a learned
+/// state. Before the training step after a change's step, the world changes: a test in the old
+/// world (if that step had none), the change, a test in the new world.
+#[allow(clippy::too_many_lines)]
+pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
+    setup: &Training<'_, 'w, IN, OUT, P>,
+    from: Start,
     checkpoint_every: Option<usize>,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
     step_fn: &mut StepFn<'_, IN, OUT>,
 ) -> Result<Trained<IN, OUT>, RunError> {
-    let Training { experiment, controller, plant, pool, snapshots } = setup;
+    let Training { experiment, controller, plant: plant_in, pool, snapshots } = setup;
+    let experiment: &'w Experiment = experiment;
     let config = experiment.config();
-    let world = experiment.world();
     let tests = test_set(experiment);
-    let signals = exact_signals(*plant, &tests);
     let has_orientation = config.task.has_orientation();
+    // The world in effect, its plant and (for exact cameras) the test set's signals in it.
+    struct Current<'w, P, const IN: usize> {
+        index: usize,
+        world: &'w World,
+        plant: P,
+        signals: Option<Vec<Option<nalgebra::SVector<f64, IN>>>>,
+    }
+    let current_at = |index: usize| {
+        let world = &experiment.worlds()[index].1;
+        let plant = plant_in(world);
+        let signals = exact_signals(&plant, &tests);
+        Current { index, world, plant, signals }
+    };
     let test = |learner: &Learner<IN, OUT>,
+                now: &Current<'_, P, IN>,
                 report: &mut RunReport,
                 observer: &mut dyn FnMut(Event<'_>) -> Control| {
-        let e = evaluate_with(
+        let mut e = evaluate_with(
             learner,
-            *plant,
-            world,
+            &now.plant,
+            now.world,
             &tests,
-            signals.as_deref(),
+            now.signals.as_deref(),
             &config.evaluation,
             has_orientation,
             *pool,
         );
+        e.world = now.index;
         observer(Event::Evaluated(&e));
         report.evaluations.push(e);
     };
@@ -71,27 +98,57 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
         }
     };
-    let (mut learner, mut rng, mut report, mut unseen_in_a_row) = match from {
-        None => {
+    let empty_report = || RunReport {
+        evaluations: Vec::new(),
+        snapshots: Vec::new(),
+        skipped_steps: 0,
+        grasps: Vec::new(),
+        learner: None,
+        special_end: None,
+        restarts: Vec::new(),
+    };
+    let past_steps = |step: usize| {
+        RunError::State(local_linear_map::ConfigError::new(
+            "learner.step",
+            format!("{step} is past the run's {} steps", config.steps),
+        ))
+    };
+    // The world of the step before the next: a run resumed exactly at a change's step has not
+    // made the change yet.
+    let mut now;
+    let (mut learner, mut rng, mut report, mut unseen_in_a_row, mut detector) = match from {
+        Start::Fresh => {
+            now = current_at(0);
             let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+            let world = now.world;
             let learner =
-                Learner::<IN, OUT>::new(controller, *plant, |rng| world.sample_cylinder(rng), &mut rng)
+                Learner::<IN, OUT>::new(controller, &now.plant, |rng| world.sample_cylinder(rng), &mut rng)
                     .map_err(|e| RunError::Init(e.to_string()))?;
-            let mut report = RunReport {
-                evaluations: Vec::new(),
-                snapshots: Vec::new(),
-                skipped_steps: 0,
-                grasps: Vec::new(),
-                learner: None,
-                special_end: None,
-            };
-            test(&learner, &mut report, observer);
+            let mut report = empty_report();
+            test(&learner, &now, &mut report, observer);
             snap(&learner, &mut report);
-            (learner, rng, report, 0)
+            (learner, rng, report, 0, None)
         }
-        Some(cp) => {
+        Start::State(state) => {
+            let learner = Learner::<IN, OUT>::from_state(controller, *state)
+                .map_err(|e| RunError::State(e.under("learner")))?;
+            if learner.step() > config.steps {
+                return Err(past_steps(learner.step()));
+            }
+            now = current_at(experiment.world_index_after(learner.step().saturating_sub(1)));
+            let mut report = empty_report();
+            test(&learner, &now, &mut report, observer);
+            snap(&learner, &mut report);
+            (learner, ChaCha8Rng::seed_from_u64(config.seed), report, 0, None)
+        }
+        Start::Checkpoint(cp) => {
+            let cp = *cp;
             let learner = Learner::<IN, OUT>::from_state(controller, cp.learner)
                 .map_err(|e| RunError::State(e.under("learner")))?;
+            if learner.step() > config.steps {
+                return Err(past_steps(learner.step()));
+            }
+            now = current_at(experiment.world_index_after(learner.step().saturating_sub(1)));
             let report = RunReport {
                 evaluations: cp.evaluations,
                 snapshots: cp.snapshots,
@@ -99,26 +156,41 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
                 grasps: Vec::new(),
                 learner: None,
                 special_end: None,
+                restarts: cp.restarts,
             };
-            (learner, cp.rng.restore(), report, cp.unseen_in_a_row)
+            (learner, cp.rng.restore(), report, cp.unseen_in_a_row, cp.detector)
         }
     };
-    let checkpoint =
-        |learner: &Learner<IN, OUT>, rng: &ChaCha8Rng, report: &RunReport, unseen: usize| Checkpoint {
-            format_version: CHECKPOINT_VERSION,
-            config: config.clone(),
-            learner: learner.state(),
-            rng: RngState::capture(rng),
-            evaluations: report.evaluations.clone(),
-            snapshots: report.snapshots.clone(),
-            skipped_steps: report.skipped_steps,
-            unseen_in_a_row: unseen,
-            options: None,
-            seal: None,
-        };
+    let checkpoint = |learner: &Learner<IN, OUT>,
+                      rng: &ChaCha8Rng,
+                      report: &RunReport,
+                      unseen: usize,
+                      detector: Option<(f64, f64)>| Checkpoint {
+        format_version: CHECKPOINT_VERSION,
+        config: config.clone(),
+        learner: learner.state(),
+        rng: RngState::capture(rng),
+        evaluations: report.evaluations.clone(),
+        snapshots: report.snapshots.clone(),
+        skipped_steps: report.skipped_steps,
+        unseen_in_a_row: unseen,
+        detector,
+        restarts: report.restarts.clone(),
+        options: None,
+        seal: None,
+    };
     while learner.step() < config.steps {
-        let cylinder = world.sample_cylinder(&mut rng);
-        match step_fn(&mut learner, &cylinder, &mut rng) {
+        let index = experiment.world_index_after(learner.step());
+        if index != now.index {
+            let step = learner.step();
+            if report.evaluations.last().is_none_or(|e| e.step != step || e.world != now.index) {
+                test(&learner, &now, &mut report, observer);
+            }
+            now = current_at(index);
+            test(&learner, &now, &mut report, observer);
+        }
+        let cylinder = now.world.sample_cylinder(&mut rng);
+        match step_fn(&mut learner, now.world, &cylinder, &mut rng) {
             Ok(_) => unseen_in_a_row = 0,
             Err(e) => {
                 report.skipped_steps += 1;
@@ -129,24 +201,63 @@ pub(crate) fn train<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + 
                 continue;
             }
         }
+        if let Some(remedy) = &config.learner.remedy {
+            let before = learner.restart();
+            detector = Some(watch(&mut learner, remedy, detector));
+            if learner.restart() != before {
+                report.restarts.push(learner.step());
+            }
+        }
         let step = learner.step();
         let control = observer(Event::Step(step, config.steps));
         if step % config.evaluation.every == 0 || step == config.steps {
-            test(&learner, &mut report, observer);
+            test(&learner, &now, &mut report, observer);
         }
         snap(&learner, &mut report);
         if step < config.steps {
             if control == Control::Stop {
                 return Ok(Trained::Stopped(Box::new(
-                    checkpoint(&learner, &rng, &report, unseen_in_a_row).sealed(),
+                    checkpoint(&learner, &rng, &report, unseen_in_a_row, detector).sealed(),
                 )));
             }
             if checkpoint_every.is_some_and(|n| step % n == 0) {
-                observer(Event::Checkpoint(&checkpoint(&learner, &rng, &report, unseen_in_a_row).sealed()));
+                observer(Event::Checkpoint(
+                    &checkpoint(&learner, &rng, &report, unseen_in_a_row, detector).sealed(),
+                ));
             }
         }
     }
-    let end = Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row));
+    let end = Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row, detector));
     report.learner = Some(learner.state());
-    Ok(Trained::Finished(report, Box::new(learner), end))
+    Ok(Trained::Finished(Box::new(report), Box::new(learner), end))
+}
+
+/// The remedy's watch after a training step: updates the short and the long average of the
+/// position part of the learner's residual (the long one frozen while the short one is above
+/// it) and restarts the schedules when the short average rises above `rise` times the long
+/// one, once the schedules (and any earlier restart) have ended. Returns the averages.
+fn watch<const IN: usize, const OUT: usize>(
+    learner: &mut Learner<IN, OUT>,
+    remedy: &crate::Remedy,
+    averages: Option<(f64, f64)>,
+) -> (f64, f64) {
+    // The position part of the residual (the images of the controlled point): orientation
+    // errors, larger in signal units, would hide a change of the arm's geometry.
+    let r = learner.last_residual().fixed_rows::<4>(0).norm();
+    if !r.is_finite() {
+        return averages.unwrap_or((0.0, 0.0));
+    }
+    let (mut short, mut long) = averages.unwrap_or((r, r));
+    short += (r - short) / crate::Remedy::SHORT;
+    let settled = learner.progress() >= 1.0 && learner.restart().is_none_or(|x| x.done(learner.step()));
+    if short > long {
+        if settled && short > remedy.rise * long {
+            learner.restart_schedules(remedy.restart_from, remedy.restart_over, remedy.outputs_only);
+            // The averages start again from the new level.
+            long = short;
+        }
+    } else {
+        long += (r - long) / crate::Remedy::LONG;
+    }
+    (short, long)
 }

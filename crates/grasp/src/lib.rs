@@ -16,7 +16,7 @@ pub use special_end::{
     MAX_CALIBRATION_POSTURES, REGION_CYLINDERS, SpecialEnd, branch_agreement, branch_sign, calibrate,
     max_calibration_moves, on_branch,
 };
-pub use stereo::EndRule;
+pub use stereo::{EndRule, Orientation};
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats, grasp_stats_until};
 pub use trial::{TrialError, TrialOutcome, measured_trial, measured_trial_reporting};
 pub use world::{Cylinder, CylinderSpec, MAX_NOISE_SHARE, Workspace, World, WorldConfig, random_unit_vector};

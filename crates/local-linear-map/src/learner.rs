@@ -9,7 +9,7 @@ use rand_distr::StandardNormal;
 
 use crate::{
     ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps,
-    NeighbourTargets, Plant, TrialError,
+    NeighbourTargets, Plant, ScheduleRestart, TrialError,
 };
 
 /// How many targets in a row a level initialised from samples draws before it gives up.
@@ -70,6 +70,11 @@ pub struct Learner<const IN: usize, const OUT: usize> {
     step: usize,
     /// `t_max` of the schedules (at least 1).
     steps_total: usize,
+    /// A restart of the schedules in effect.
+    restart: Option<ScheduleRestart>,
+    /// `u~ - v~_f` of the last training step: the signal error left after its corrective move
+    /// (NaN before the first step).
+    residual: SVector<f64, IN>,
 }
 
 impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
@@ -124,7 +129,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * rng.sample::<f64, _>(StandardNormal));
             (phi, a)
         });
-        Ok(Self::assemble(config, som, maps, 0))
+        Ok(Self::assemble(config, som, maps, 0, None))
     }
 
     fn assemble(
@@ -132,6 +137,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         som: NestedSom,
         maps: LocalLinearMaps<IN, OUT>,
         step: usize,
+        restart: Option<ScheduleRestart>,
     ) -> Self {
         let nb = som.neighbourhood();
         Self {
@@ -143,6 +149,8 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             output_rate: config.output_rate(),
             step,
             steps_total: config.steps(),
+            restart,
+            residual: SVector::repeat(f64::NAN),
         }
     }
 
@@ -154,6 +162,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             phi: self.maps.outputs().iter().flat_map(|p| p.iter().copied()).collect(),
             matrices: self.maps.matrices().iter().flat_map(|m| m.iter().copied()).collect(),
             step: self.step,
+            restart: self.restart,
         }
     }
 
@@ -184,17 +193,19 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                 ),
             ));
         }
-        if state.step > config.steps() {
+        if let Some(r) = state.restart
+            && !(r.from.is_finite() && (0.0..=1.0).contains(&r.from) && r.over >= 1)
+        {
             return Err(ConfigError::new(
-                "step",
-                format!("{} is past the run's {} steps", state.step, config.steps()),
+                "restart",
+                format!("from {} must be in [0, 1] and over {} at least 1", r.from, r.over),
             ));
         }
         let phi = state.phi.chunks_exact(OUT).map(SVector::<f64, OUT>::from_column_slice).collect();
         let a =
             state.matrices.chunks_exact(OUT * IN).map(SMatrix::<f64, OUT, IN>::from_column_slice).collect();
         let maps = LocalLinearMaps::from_parts(phi, a).map_err(|e| ConfigError::new("", e.message))?;
-        Ok(Self::assemble(config, som, maps, state.step))
+        Ok(Self::assemble(config, som, maps, state.step, state.restart))
     }
 
     /// The nested map.
@@ -221,10 +232,53 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         self.steps_total
     }
 
-    /// `t / t_max` of the next step.
+    /// The schedules' progress for the next step: `t / t_max` (past 1 once the schedules have
+    /// ended: they stay at their final values), or as a [`ScheduleRestart`] in effect says.
     #[must_use]
     pub fn progress(&self) -> f64 {
-        self.step as f64 / self.steps_total as f64
+        let base = self.step as f64 / self.steps_total as f64;
+        self.restart.map_or(base, |r| r.progress(self.step, base))
+    }
+
+    /// The progress of the map's weight schedules and of the output schedules for the next
+    /// step (they differ under a restart of the outputs only).
+    fn progresses(&self) -> (f64, f64) {
+        let base = self.step as f64 / self.steps_total as f64;
+        match self.restart {
+            Some(r) if r.outputs_only => (base, r.progress(self.step, base)),
+            Some(r) => {
+                let p = r.progress(self.step, base);
+                (p, p)
+            }
+            None => (base, base),
+        }
+    }
+
+    /// Restarts the schedules now: from progress `from` (in `[0, 1]`: the rates and widths go
+    /// back to their values there) to their end over `over` steps, all of them or only the
+    /// outputs'. For relearning after the plant changed, once the schedules have ended.
+    /// Replaces a restart in effect.
+    ///
+    /// # Panics
+    /// If `from` is not in `[0, 1]` or `over` is 0.
+    #[track_caller]
+    pub fn restart_schedules(&mut self, from: f64, over: usize, outputs_only: bool) {
+        assert!((0.0..=1.0).contains(&from) && over >= 1, "restart from {from} over {over} steps");
+        self.restart = Some(ScheduleRestart { at: self.step, from, over, outputs_only });
+    }
+
+    /// The schedules' restart in effect, if any.
+    #[must_use]
+    pub fn restart(&self) -> Option<ScheduleRestart> {
+        self.restart
+    }
+
+    /// `u~ - v~_f`, the signal error left after the last training step's corrective move (NaN
+    /// before the first step): what the learner sees of its own accuracy, for detecting that
+    /// the plant changed.
+    #[must_use]
+    pub fn last_residual(&self) -> &SVector<f64, IN> {
+        &self.residual
     }
 
     /// Winner and gross move for the target signal `u`.
@@ -319,11 +373,12 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         dphi: &SVector<f64, OUT>,
         dv: &SVector<f64, IN>,
     ) {
+        self.residual = u - v_i - dv;
         let estimate = self.maps.estimate(winner.leaf(), u, v_i, dphi, dv, &self.rule);
-        let progress = self.progress();
-        self.som.prepare(winner, progress, &mut self.nb);
+        let (weights, outputs) = self.progresses();
+        self.som.prepare_split(winner, weights, outputs, &mut self.nb);
         self.som.adapt(u.as_slice(), &self.nb);
-        let rate = self.output_rate.value(progress);
+        let rate = self.output_rate.value(outputs);
         match self.rule.neighbour_targets {
             NeighbourTargets::Plain => self.maps.adapt(&estimate, self.nb.outputs(), rate),
             NeighbourTargets::Shifted => {

@@ -14,7 +14,7 @@ pub use jacobian::signal_jacobian;
 pub use learner::{INIT_DRAWS, Learner, Trial};
 pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError};
 pub use plant::Plant;
-pub use state::LearnerState;
+pub use state::{LearnerState, ScheduleRestart};
 
 // The versions of the types in this crate's signatures, for callers that want no other
 // dependency: `local_linear_map::nalgebra::SVector`, `local_linear_map::rand::Rng`.

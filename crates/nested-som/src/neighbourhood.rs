@@ -147,13 +147,30 @@ impl NestedSom {
     /// If `nb` was made for a map of another shape.
     #[track_caller]
     pub fn prepare(&self, winner: &Winner, progress: f64, nb: &mut Neighbourhood) {
+        self.prepare_split(winner, progress, progress, nb);
+    }
+
+    /// As [`NestedSom::prepare`], with the weights' schedules (rates and widths) at
+    /// `weight_progress` and the output widths at `output_progress` (a learner that restarts
+    /// only its output schedules). Does not allocate.
+    ///
+    /// # Panics
+    /// If `nb` was made for another map.
+    #[track_caller]
+    pub fn prepare_split(
+        &self,
+        winner: &Winner,
+        weight_progress: f64,
+        output_progress: f64,
+        nb: &mut Neighbourhood,
+    ) {
         assert_eq!(nb.rates.len(), self.levels.len(), "neighbourhood made for another map");
         for (k, level) in self.levels.iter().enumerate() {
             let s = winner.path[k] as usize;
-            nb.rates[k] = level.spec.rate.value(progress);
+            nb.rates[k] = level.spec.rate.value(weight_progress);
             let lattice = &level.lattice;
-            lattice.axis_tables(s, level.spec.width.value(progress), &mut nb.weight_tables[k]);
-            lattice.axis_tables(s, level.spec.output_width.value(progress), &mut nb.output_tables[k]);
+            lattice.axis_tables(s, level.spec.width.value(weight_progress), &mut nb.weight_tables[k]);
+            lattice.axis_tables(s, level.spec.output_width.value(output_progress), &mut nb.output_tables[k]);
             if self.cutoff == 0.0 {
                 lattice.products_into(&nb.weight_tables[k], &mut nb.weight_factors[k]);
                 lattice.products_into(&nb.output_tables[k], &mut nb.output_factors[k]);

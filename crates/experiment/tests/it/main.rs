@@ -2,6 +2,7 @@
 //! the grasp strategy, checkpoints and resuming, the one config check, no allocation in the
 //! hot path.
 
+mod adaptation;
 #[allow(unsafe_code)] // the counting allocator of the no-allocation test
 mod allocation;
 mod beyond;

@@ -16,7 +16,7 @@ use crate::{checked, config};
 
 fn finished(outcome: Outcome) -> experiment::RunReport {
     match outcome {
-        Outcome::Finished(r) => r,
+        Outcome::Finished(r) => *r,
         Outcome::Stopped(_) => panic!("the run stopped"),
     }
 }
@@ -231,6 +231,7 @@ fn a_test_with_no_trial_saves_null_and_reads_back_nan() {
             median_position_pct: f64::NAN,
             share_carrying_95pct: f64::NAN,
         }],
+        world: 0,
     };
     let text = serde_json::to_string(&e).unwrap();
     assert!(!text.contains("NaN") && text.contains("null"), "{text}");
