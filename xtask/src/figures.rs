@@ -14,6 +14,7 @@ use crate::files::write_atomic;
 use crate::svg::{Panel, Svg, to_png};
 
 mod adaptation;
+mod strobe;
 
 /// Writes every figure the run supports into `out`.
 pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Result<(), Failure> {
@@ -32,10 +33,14 @@ pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Res
     }
     if let Some(g) = report.grasps.first() {
         if let Some((c, o)) = &g.success_example {
-            save(out, "fig12_9", &strobe(config, world, c, o, "Fig. 12.9: a successful grasp"))?;
+            save(out, "fig12_9", &strobe::strobe(config, world, c, o, "Fig. 12.9: a successful grasp"))?;
         }
         if let Some((c, o)) = &g.failure_example {
-            save(out, "fig12_10", &strobe(config, world, c, o, "Fig. 12.10 analogue: a failed grasp"))?;
+            save(
+                out,
+                "fig12_10",
+                &strobe::strobe(config, world, c, o, "Fig. 12.10 analogue: a failed grasp"),
+            )?;
         }
     }
     Ok(())
@@ -54,137 +59,6 @@ fn drawable(report: &RunReport) -> bool {
     })
 }
 
-/// A stroboscopic rendering of one grasp (Figs. 12.9, 12.10): arm, gripper and cylinder at the
-/// rest posture, the raised transit's posture (if planned), the pre-grasp posture and after
-/// every approach move, from the side (the arm's
-/// vertical plane at the end, orthographic) and through both cameras; later postures darker.
-fn strobe(
-    config: &ExperimentConfig,
-    world: &World,
-    cylinder: &grasp::Cylinder,
-    outcome: &grasp::GraspOutcome,
-    title: &str,
-) -> String {
-    use grasp::collision::cylinder_capsule;
-    let (cell, gap, left, top) = (330.0, 70.0, 70.0, 60.0);
-    let mut svg = Svg::new(left + 3.0 * cell + 2.0 * gap + 20.0, top + cell + 110.0);
-    let final_pose = world.arm().forward(outcome.postures.last().expect("a grasp has postures"));
-    let r = nalgebra::Vector3::new(final_pose.n1.x, final_pose.n1.y, 0.0)
-        .try_normalize(1e-12)
-        .unwrap_or(nalgebra::Vector3::x());
-    let shoulder = world.arm().links().shoulder;
-    // Views: 0 side (horizontal distance along r, height), 1 and 2 the cameras.
-    let project = |view: usize, p: &nalgebra::Point3<f64>| -> Option<(f64, f64)> {
-        match view {
-            0 => Some(((p - shoulder).dot(&r), p.z)),
-            cam => world.rig().cameras()[cam - 1].project(p).ok().map(|v| (v.x, v.y)),
-        }
-    };
-    let cyl = cylinder_capsule(cylinder, world.cylinder().length, world.cylinder().radius);
-    // Rest, the raised transit's posture if planned, pre-grasp, then every approach move.
-    let mut drawn = outcome.postures.clone();
-    if let Some(via) = outcome.via {
-        drawn.insert(1, via);
-    }
-    let count = drawn.len();
-    for view in 0..3 {
-        // Range from all drawn points, equal in x and y.
-        let mut pts = Vec::new();
-        for phi in &drawn {
-            for (_, c) in world.arm().capsules(phi) {
-                pts.extend(project(view, &c.segment.start));
-                pts.extend(project(view, &c.segment.end));
-            }
-        }
-        pts.extend(project(view, &cyl.segment.start));
-        pts.extend(project(view, &cyl.segment.end));
-        let xs = range_of(pts.iter().map(|p| p.0), 0.05);
-        let ys = range_of(pts.iter().map(|p| p.1), 0.05);
-        let half = (xs.1 - xs.0).max(ys.1 - ys.0) / 2.0;
-        let (cx, cy) = ((xs.0 + xs.1) / 2.0, (ys.0 + ys.1) / 2.0);
-        let panel = Panel {
-            left: left + view as f64 * (cell + gap),
-            top,
-            width: cell,
-            height: cell,
-            x: (cx - half, cx + half),
-            y: (cy - half, cy + half),
-        };
-        // Pixels per world metre near the scene (for stroke widths in the camera views, a rough
-        // scale from the cylinder's image length).
-        let px_per_m = match view {
-            0 => cell / (2.0 * half),
-            _ => {
-                let (a, b) = (project(view, &cyl.segment.start), project(view, &cyl.segment.end));
-                match (a, b) {
-                    (Some(a), Some(b)) => {
-                        ((a.0 - b.0).hypot(a.1 - b.1) / world.cylinder().length).max(1e-9) * cell
-                            / (2.0 * half)
-                    }
-                    _ => cell / (2.0 * half),
-                }
-            }
-        };
-        let seg = |svg: &mut Svg, s: &kinematics::Segment, colour: &str, width: f64| {
-            if let (Some(a), Some(b)) = (project(view, &s.start), project(view, &s.end)) {
-                svg.line(panel.map(a.0, a.1), panel.map(b.0, b.1), colour, width.max(0.8));
-            }
-        };
-        for (k, phi) in drawn.iter().enumerate() {
-            let shade = 200 - (170 * k / (count - 1).max(1)) as u32;
-            let colour = format!("rgb({shade},{shade},{})", (shade + 55).min(255));
-            for (part, c) in world.arm().capsules(phi) {
-                let width = 2.0 * c.radius * px_per_m;
-                seg(
-                    &mut svg,
-                    &c.segment,
-                    &colour,
-                    if matches!(
-                        part,
-                        grasp::collision::ArmPart::UpperArm | grasp::collision::ArmPart::Forearm
-                    ) {
-                        width
-                    } else {
-                        width.max(1.2)
-                    },
-                );
-            }
-        }
-        seg(&mut svg, &cyl.segment, "#e08a1e", 2.0 * cyl.radius * px_per_m);
-        let label = match view {
-            0 => ("horizontal distance from the shoulder (m)", "height (m)", "side view".to_owned()),
-            c => ("image x", "image y", format!("camera {c}")),
-        };
-        panel.axes(&mut svg, label.0, label.1, &label.2);
-    }
-    let mut status = format!(
-        "{} postures (rest, {}pre-grasp, {} approach moves); final error {:.4} m, {:.1} deg; {}",
-        count,
-        if outcome.via.is_some() { "raised transit, " } else { "" },
-        outcome.moves,
-        outcome.error.position,
-        outcome.error.orientation_deg.unwrap_or(f64::NAN),
-        if outcome.success { "grasped" } else { "failed" }
-    );
-    if let Some(p) = outcome.pregrasp {
-        status.push_str(&format!("; pre-grasp posture hits with the {}", p.name()));
-    } else if let Some((m, hit)) = outcome.approach {
-        status.push_str(&format!("; {} hits on approach move {m}", hit.part.name()));
-    }
-    if let Some(t) = outcome.transit {
-        status.push_str(&format!("; transit hits with the {}", t.part.name()));
-    }
-    svg.text(
-        (left + 1.5 * cell + gap, 22.0),
-        &format!("{title} ({}, seed {})", config.name, config.seed),
-        14.0,
-        "middle",
-        0.0,
-    );
-    svg.text((left + 1.5 * cell + gap, top + cell + 70.0), &status, 12.0, "middle", 0.0);
-    svg.finish()
-}
-
 fn save(out: &Path, name: &str, svg: &str) -> Result<(), Failure> {
     write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
     let png = to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}")))?;
@@ -192,7 +66,7 @@ fn save(out: &Path, name: &str, svg: &str) -> Result<(), Failure> {
 }
 
 /// A range covering `values` with a margin, of at least `min_span`.
-fn range_of(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64) {
+pub(super) fn range_of(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let mid = 0.5 * (lo + hi);
     let half = (0.5 * (hi - lo)).max(0.5 * min_span) * 1.08;

@@ -6,6 +6,7 @@ mod experiment;
 mod feedback;
 mod figures;
 mod files;
+mod noise;
 mod outputs;
 mod svg;
 
@@ -34,6 +35,8 @@ enum Command {
     Analyse(analyse::Analyse),
     /// Errors after K = 1, 2, 3, 5, 10 corrective moves of saved gripper learners, with a figure.
     Feedback(feedback::Feedback),
+    /// Camera noise and pixel pitch against the floor of exact inverse kinematics.
+    Noise(noise::Noise),
 }
 
 /// `cargo xtask urdf --out arm.urdf`.
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
         Command::Urdf(cmd) => cmd.run(),
         Command::Analyse(cmd) => cmd.run(),
         Command::Feedback(cmd) => cmd.run(),
+        Command::Noise(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,7 +7,7 @@ use std::ops::Range;
 use grasp::{GraspConfig, SpecialEnd, WorldConfig};
 
 use crate::Change;
-use local_linear_map::{LevelInit, LevelParams, NeighbourTargets, NetworkParams};
+use local_linear_map::{CorrectionGain, LevelInit, LevelParams, NeighbourTargets, NetworkParams};
 use nested_som::Schedule;
 use serde::{Deserialize, Serialize};
 
@@ -145,6 +145,10 @@ pub struct EvaluationConfig {
     /// by default.
     #[serde(default)]
     pub report_corrections: Vec<usize>,
+    /// Step sizes of the corrective moves at test: `Unit` (the book's, by default) or
+    /// `Harmonic` (`1/k`, which averages noisy observations).
+    #[serde(default)]
+    pub correction_gain: CorrectionGain,
 }
 
 impl EvaluationConfig {
@@ -248,6 +252,7 @@ impl ExperimentConfig {
                 seed: 1_000_001,
                 corrections: 1,
                 report_corrections: Vec::new(),
+                correction_gain: CorrectionGain::Unit,
             },
             figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
             grasp: None,

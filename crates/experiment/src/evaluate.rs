@@ -79,7 +79,7 @@ pub struct CorrectionsError {
 impl CorrectionsError {
     /// The statistics of the position errors `positions` (metres, any order; sorted here) and
     /// the orientation errors' sum, after `corrections` moves.
-    fn from_errors(
+    pub(crate) fn from_errors(
         corrections: usize,
         positions: &mut [f64],
         orientation_sum: Option<f64>,
@@ -238,9 +238,18 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             None => plant.target_signal(cylinder, rng).ok()?,
         };
         let mut errors = [PostureError { position: 0.0, orientation_deg: None }; MAX_REPORTED_CORRECTIONS];
-        let outcome =
-            measured_trial_reporting(learner, plant, cylinder, &u, corrections, report, &mut errors, rng)
-                .ok()?;
+        let outcome = measured_trial_reporting(
+            learner,
+            plant,
+            cylinder,
+            &u,
+            corrections,
+            evaluation.correction_gain,
+            report,
+            &mut errors,
+            rng,
+        )
+        .ok()?;
         let mut reported = [(0.0, 0.0); MAX_REPORTED_CORRECTIONS];
         for (r, e) in reported.iter_mut().zip(&errors).take(report.len()) {
             *r = (e.position, e.orientation_deg.unwrap_or(0.0));

@@ -5,6 +5,7 @@ mod check;
 mod checkpoint;
 mod config;
 mod evaluate;
+mod floor;
 pub mod limits;
 mod load;
 mod run;
@@ -19,6 +20,7 @@ pub use checkpoint::{
 };
 pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Remedy, Task, Training};
 pub use evaluate::{CorrectionsError, Evaluation, corrections_errors, evaluate, test_set};
+pub use floor::floor;
 pub use load::LoadError;
 pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};
 pub use run::{

@@ -3,7 +3,7 @@
 
 use std::cell::Cell;
 
-use local_linear_map::{Learner, Plant};
+use local_linear_map::{CorrectionGain, Learner, Plant};
 use nalgebra::SVector;
 use rand::Rng;
 use stereo::ObservationError;
@@ -72,11 +72,21 @@ pub fn measured_trial<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>,
     corrections: usize,
     rng: &mut R,
 ) -> Result<TrialOutcome<IN, OUT>, TrialError> {
-    measured_trial_reporting(learner, plant, cylinder, u, corrections, &[], &mut [], rng)
+    measured_trial_reporting(
+        learner,
+        plant,
+        cylinder,
+        u,
+        corrections,
+        CorrectionGain::Unit,
+        &[],
+        &mut [],
+        rng,
+    )
 }
 
-/// As [`measured_trial`], also measuring the true errors after each number of corrective
-/// moves in `report` (increasing, each at least 1) into `errors` (as long as `report`): the
+/// As [`measured_trial`], with corrective moves of step sizes `gain`, also measuring the true
+/// errors after each number of corrective moves in `report` (increasing, each at least 1) into `errors` (as long as `report`): the
 /// trial makes `max(corrections, last of report)` corrective moves, each observing the effector
 /// anew (closed-loop feedback), and its [`TrialOutcome::error`] is the one after
 /// `corrections`. Does not allocate.
@@ -98,6 +108,7 @@ pub fn measured_trial_reporting<
     cylinder: &Cylinder,
     u: &SVector<f64, IN>,
     corrections: usize,
+    gain: CorrectionGain,
     report: &[usize],
     errors: &mut [PostureError],
     rng: &mut R,
@@ -107,7 +118,7 @@ pub fn measured_trial_reporting<
     let total = report.last().copied().map_or(corrections, |k| k.max(corrections));
     let mut main = None;
     let mut next = 0;
-    let trial = learner.trial_visiting(&measuring, u, total, rng, |k, phi| {
+    let trial = learner.trial_visiting(&measuring, u, total, gain, rng, |k, phi| {
         let due = next < report.len() && report[next] == k;
         if k != corrections && !due {
             return;

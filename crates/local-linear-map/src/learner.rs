@@ -7,6 +7,10 @@ use nested_som::{Neighbourhood, NestedSom, Schedule, SharedSlice, Winner};
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
+mod trial;
+
+pub use trial::{CorrectionGain, Trial};
+
 use crate::{
     ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps,
     NeighbourTargets, Plant, ScheduleRestart, TrialError,
@@ -36,21 +40,6 @@ struct GrossObserved<const IN: usize, const OUT: usize> {
     winner: Winner,
     phi_i: SVector<f64, OUT>,
     v_i: SVector<f64, IN>,
-}
-
-/// A trial without learning: the gross move (12.8) and the corrective moves (12.9) made.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Trial<const IN: usize, const OUT: usize> {
-    /// The target signal.
-    pub target: SVector<f64, IN>,
-    /// The winner of the map.
-    pub winner: Winner,
-    /// The winning leaf.
-    pub leaf: usize,
-    /// Joint angles after the gross move.
-    pub gross: SVector<f64, OUT>,
-    /// Joint angles after the last corrective move.
-    pub last: SVector<f64, OUT>,
 }
 
 /// A nested Kohonen map with local linear maps on its leaves: `IN` the signal dimension, `OUT`
@@ -392,61 +381,5 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             }
         }
         self.step += 1;
-    }
-
-    /// A trial without learning on `target`: the gross move and `corrections` corrective moves.
-    ///
-    /// # Errors
-    /// If the plant cannot sense the target or its effector, or a signal is not finite.
-    pub fn trial<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        &self,
-        plant: &P,
-        target: &P::Target,
-        corrections: usize,
-        rng: &mut R,
-    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
-        let u = plant.target_signal(target, rng).map_err(TrialError::TargetUnseen)?;
-        self.trial_from(plant, &u, corrections, rng)
-    }
-
-    /// As [`Learner::trial`], with the target's signal `u` already sensed (noise-free sensors
-    /// give the same signal every time, so a test set can be sensed once).
-    ///
-    /// # Errors
-    /// If the plant cannot sense its effector, or a signal is not finite.
-    pub fn trial_from<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        &self,
-        plant: &P,
-        u: &SVector<f64, IN>,
-        corrections: usize,
-        rng: &mut R,
-    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
-        self.trial_visiting(plant, u, corrections, rng, |_, _| {})
-    }
-
-    /// As [`Learner::trial_from`], showing `visit` every posture on the way: `visit(0, phi)`
-    /// after the gross move, `visit(k, phi)` after corrective move `k` (closed-loop feedback:
-    /// each correction observes the effector anew). Does not allocate.
-    ///
-    /// # Errors
-    /// As [`Learner::trial_from`].
-    pub fn trial_visiting<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        &self,
-        plant: &P,
-        u: &SVector<f64, IN>,
-        corrections: usize,
-        rng: &mut R,
-        mut visit: impl FnMut(usize, &SVector<f64, OUT>),
-    ) -> Result<Trial<IN, OUT>, TrialError<P::Error>> {
-        let u = finite(*u)?;
-        let (leaf, gross, winner) = self.gross_move(&u);
-        let mut phi = gross;
-        visit(0, &phi);
-        for k in 1..=corrections {
-            let v = observe_effector(plant, &phi, rng)?;
-            phi += self.maps.correction(leaf, &u, &v, 1.0);
-            visit(k, &phi);
-        }
-        Ok(Trial { target: u, winner, leaf, gross, last: phi })
     }
 }

@@ -11,7 +11,7 @@ mod state;
 pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, MAX_INITIAL, NetworkParams};
 pub use error::{ConfigError, InitError, TrialError};
 pub use jacobian::signal_jacobian;
-pub use learner::{INIT_DRAWS, Learner, Trial};
+pub use learner::{CorrectionGain, INIT_DRAWS, Learner, Trial};
 pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError};
 pub use plant::Plant;
 pub use state::{LearnerState, ScheduleRestart};

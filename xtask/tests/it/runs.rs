@@ -155,3 +155,50 @@ fn a_beyond_run_reports_errors_by_corrections_and_feedback_draws_them() {
     let o = xtask(&["feedback", &out, "--corrections", "3,1", "--out", &stem]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn the_noise_sweep_writes_the_learner_beside_the_floor() {
+    let tmp = TempDir::new("noise");
+    let out = tmp.path("noise");
+    let o =
+        xtask(&["noise", "configs/chapter12.ron", "--sigmas", "0.0075", "--pitches", "0.01", "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(Path::new(&out).join("noise.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    assert_eq!((rows[0][0], rows[1][0]), ("sigma", "pitch"));
+    let ratio: f64 = rows[0][9].parse().unwrap();
+    assert!(ratio > 0.5 && ratio < 2.0, "{csv}");
+    assert!(Path::new(&out).join("noise.png").is_file());
+    let o = xtask(&["noise", "--pitches", "0", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn a_run_from_a_trained_learner_adapts_and_reports_it() {
+    let tmp = TempDir::new("from");
+    let trained = tmp.path("trained");
+    let o = xtask(&["run", "configs/chapter12.ron", "--no-figures", "--out", &trained]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = tmp.path("adapted");
+    let o = xtask(&["run", "configs/adapt_forearm.ron", "--from", &trained, "--out", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("summary.json")).unwrap())
+            .unwrap();
+    let a = &summary["adaptation"][0];
+    for key in ["at_step", "change", "error_before", "error_after", "recovery_steps"] {
+        assert!(!a[key].is_null(), "{key}: {a}");
+    }
+    assert!(a["error_after"].as_f64().unwrap() > a["error_before"].as_f64().unwrap());
+    let csv = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",world"));
+    assert!(Path::new(&out).join("adaptation.png").is_file());
+    // Another network cannot be continued.
+    let flat = tmp.path("flat");
+    let o = xtask(&["run", "configs/flat.ron", "--steps", "100", "--no-figures", "--out", &flat]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = xtask(&["run", "configs/adapt_forearm.ron", "--from", &flat, "--out", &tmp.path("bad")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!Path::new(&tmp.path("bad")).exists());
+}

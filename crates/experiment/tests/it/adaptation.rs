@@ -81,3 +81,25 @@ fn the_remedy_restarts_the_schedules_after_a_change_and_not_before() {
     assert!(a.recovery_steps.is_some_and(|s| s <= 1000), "{a:?}");
     assert!(a.error_end < 0.6 * a.error_after, "{a:?}");
 }
+
+#[test]
+fn the_floor_is_exact_without_noise_and_the_learner_stays_near_it_with_noise() {
+    let mut c = short(config("chapter12"), 3000, 200);
+    let exact = experiment::floor(&checked(&c), 1).unwrap();
+    // Not quite 0: a bar and the gripper's lights, of other lengths, have slightly different
+    // image directions in perspective (4 micrometres, 0.007 degrees).
+    assert!(exact[1].position_m < 2e-5 && exact[1].orientation_deg.unwrap() < 0.05, "{exact:?}");
+    for camera in &mut c.world.cameras {
+        camera.noise_sigma = 0.0075;
+    }
+    let noisy = checked(&c);
+    let floor = experiment::floor(&noisy, 3).unwrap();
+    assert_eq!(floor.len(), 4);
+    // Measured over 1000 cylinders: 0.94 % after one correction, 0.88 % after three.
+    assert!((0.5..1.5).contains(&floor[1].position_pct_of_workspace), "{:?}", floor[1]);
+    assert!(floor[3].position_m < floor[1].position_m, "{floor:?}");
+    let report = run(&noisy, &mut |_| {}).unwrap();
+    let ratio = report.last().position_pct / floor[1].position_pct_of_workspace;
+    // Measured after 10,000 steps: 1.21.
+    assert!(ratio < 2.5, "{ratio}");
+}

@@ -157,8 +157,42 @@ fn a_saved_state_restores_exactly_and_must_fit() {
     other.network.levels[0].shape = vec![4, 4];
     let e = Learner::from_state(&other.check::<2, 2>().unwrap(), learner.state()).unwrap_err();
     assert_eq!(e.path, "som");
-    let e = Learner::from_state(&params(100).check::<2, 2>().unwrap(), learner.state()).unwrap_err();
-    assert_eq!(e.path, "step");
+    // A learner may go on past its schedules' t_max: they stay at their final values.
+    let past = Learner::from_state(&params(100).check::<2, 2>().unwrap(), learner.state()).unwrap();
+    assert_eq!(past.progress(), 5.0);
+    let mut restarted = learner.state();
+    restarted.restart =
+        Some(local_linear_map::ScheduleRestart { at: 400, from: 1.5, over: 100, outputs_only: false });
+    let e = Learner::from_state(&config, restarted).unwrap_err();
+    assert_eq!(e.path, "restart");
+}
+
+#[test]
+fn a_schedule_restart_raises_the_progress_back_and_lets_it_end_again() {
+    let mut learner = trained(500, 3);
+    assert_eq!(learner.progress(), 1.0);
+    learner.restart_schedules(0.2, 100, false);
+    assert!((learner.progress() - 0.2).abs() < 1e-12);
+    let plant = Arm { blind: false, broken: false };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for _ in 0..50 {
+        let t = Arm::target(&mut rng);
+        learner.train_step(&plant, &t, &mut rng).unwrap();
+    }
+    assert!((learner.progress() - 0.6).abs() < 1e-12, "{}", learner.progress());
+    let saved = learner.state();
+    assert_eq!(saved.restart.map(|r| (r.at, r.over)), Some((500, 100)));
+    for _ in 0..60 {
+        let t = Arm::target(&mut rng);
+        learner.train_step(&plant, &t, &mut rng).unwrap();
+    }
+    assert!(learner.restart().unwrap().done(learner.step()));
+    // The residual is what the learner saw after its last corrective move.
+    assert!(learner.last_residual().iter().all(|v| v.is_finite()));
+    // Restored, it goes on as it was.
+    let config = params(500).check::<2, 2>().unwrap();
+    let back = Learner::from_state(&config, saved).unwrap();
+    assert!((back.progress() - 0.6).abs() < 1e-12);
 }
 
 #[test]
