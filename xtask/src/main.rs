@@ -9,6 +9,7 @@ mod files;
 mod noise;
 mod outputs;
 mod svg;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,6 +38,10 @@ enum Command {
     Feedback(feedback::Feedback),
     /// Camera noise and pixel pitch against the floor of exact inverse kinematics.
     Noise(noise::Noise),
+    /// A grid over config fields times seeds, in parallel or as one shard of a job array.
+    Sweep(sweep::Sweep),
+    /// Merge the shards of a sweep into sweep.csv.
+    Merge(sweep::Merge),
 }
 
 /// `cargo xtask urdf --out arm.urdf`.
@@ -87,6 +92,8 @@ fn main() -> ExitCode {
         Command::Analyse(cmd) => cmd.run(),
         Command::Feedback(cmd) => cmd.run(),
         Command::Noise(cmd) => cmd.run(),
+        Command::Sweep(cmd) => cmd.run(),
+        Command::Merge(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

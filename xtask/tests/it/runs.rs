@@ -202,3 +202,48 @@ fn a_run_from_a_trained_learner_adapts_and_reports_it() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!Path::new(&tmp.path("bad")).exists());
 }
+
+#[test]
+fn a_sweep_run_whole_equals_its_shards_merged() {
+    let tmp = TempDir::new("sweep");
+    let whole = tmp.path("whole");
+    let o = xtask(&["sweep", "tests/data/sweeps/small.ron", "--out", &whole, "--jobs", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(Path::new(&whole).join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(
+        lines[1]
+            .starts_with("0,\"world.cameras[0].noise_sigma = 0.0; world.cameras[1].noise_sigma = 0.0\",2,")
+    );
+    let (a, b) = (tmp.path("a"), tmp.path("b"));
+    for (i, dir) in [(0, &a), (1, &b)] {
+        let o = xtask(&[
+            "sweep",
+            "tests/data/sweeps/small.ron",
+            "--out",
+            dir,
+            "--shard",
+            &format!("{i}/2"),
+            "--jobs",
+            "1",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let merged = tmp.path("merged");
+    let o = xtask(&["merge", &a, &b, "--out", &merged]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(Path::new(&merged).join("sweep.csv")).unwrap(), csv);
+    // One shard alone is not the sweep.
+    let o = xtask(&["merge", &a, "--out", &tmp.path("half")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 of the sweep's 4 runs"), "{}", stderr(&o));
+    for bad in ["2/2", "1", "x/3", "0/0"] {
+        let o = xtask(&["sweep", "tests/data/sweeps/small.ron", "--out", &tmp.path("bad"), "--shard", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
+    }
+    let o = xtask(&["sweep", "tests/data/sweeps/bad-field.ron", "--out", &tmp.path("bad")]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("network.cutof: no field \"cutof\""), "{}", stderr(&o));
+    assert!(!Path::new(&tmp.path("bad")).exists());
+}

@@ -1,0 +1,341 @@
+//! `cargo xtask sweep FILE.ron` and `cargo xtask merge DIR...`: a grid over named config fields
+//! times seeds, run in parallel on the local cores (each run deterministic, so the results do
+//! not depend on the number of workers), or one shard of it (`--shard i/n`, for a cluster's job
+//! array); the merge gathers the runs of one or several folders into `sweep.csv`, the mean,
+//! standard deviation, minimum and maximum of every final figure per grid cell.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use experiment::{ExperimentConfig, LoadError};
+use serde::{Deserialize, Serialize};
+
+use crate::Failure;
+use crate::files::write_atomic;
+
+mod merge;
+
+use merge::merge;
+
+/// The sweep file: an experiment, the seeds and the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// The experiment file, relative to the working directory.
+    pub config: PathBuf,
+    /// First and last seed (inclusive).
+    pub seeds: (u64, u64),
+    /// The axes of the grid; the cells are every combination of one value per axis.
+    pub grid: Vec<Axis>,
+}
+
+/// One axis of the grid: the config fields set together (`network.cutoff`,
+/// `world.cameras[0].noise_sigma`) and the values they take.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Field paths in the experiment file, dots between names and `[i]` for list entries.
+    pub fields: Vec<String>,
+    /// The values, as they would be written in the experiment file.
+    pub values: Vec<ron::Value>,
+}
+
+/// The most runs a sweep may hold.
+const MAX_RUNS: usize = 100_000;
+
+/// `cargo xtask sweep FILE [--out DIR] [--shard i/n] [--jobs N]`.
+#[derive(Debug, clap::Args)]
+pub struct Sweep {
+    /// The sweep file.
+    file: PathBuf,
+    /// Results folder (default: results/sweep-NAME, NAME the file's stem).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run only part i of n (0 <= i < n): the runs whose index leaves remainder i modulo n.
+    #[arg(long, value_name = "i/n")]
+    shard: Option<String>,
+    /// Runs at a time (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+}
+
+/// `cargo xtask merge DIR... --out DIR`.
+#[derive(Debug, clap::Args)]
+pub struct Merge {
+    /// Sweep folders (shards of one sweep).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where `sweep.csv` and `sweep.json` go.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// One run's result, as a sweep folder keeps it (`runs/cellC-seedS.json`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunResult {
+    cell: usize,
+    seed: u64,
+    /// The cell's settings, `field = value` in file syntax.
+    settings: Vec<String>,
+    /// Every final figure of the run, by name.
+    figures: BTreeMap<String, f64>,
+}
+
+/// The grid's cells: for each, the value index of every axis (row-major, the last axis fastest).
+fn cells(grid: &[Axis]) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new()];
+    for axis in grid {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                (0..axis.values.len()).map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Parses `i/n`.
+fn shard(text: &str) -> Result<(usize, usize), Failure> {
+    let bad = || Failure::Input(format!("--shard: {text:?} must be i/n with 0 <= i < n"));
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// Sets `path` (`a.b[2].c`) in `value` to `new`.
+fn set_path(value: &mut serde_json::Value, path: &str, new: serde_json::Value) -> Result<(), String> {
+    let mut here = value;
+    let mut parts = Vec::new();
+    for segment in path.split('.') {
+        let (name, rest) = segment.split_once('[').map_or((segment, ""), |(n, r)| (n, r));
+        parts.push(Step::Field(name.to_owned()));
+        for index in rest.split('[') {
+            if index.is_empty() {
+                continue;
+            }
+            let i: usize =
+                index.trim_end_matches(']').parse().map_err(|_| format!("{path}: bad index {index:?}"))?;
+            parts.push(Step::Index(i));
+        }
+    }
+    for step in &parts {
+        here = match step {
+            Step::Field(name) => here
+                .as_object_mut()
+                .and_then(|o| o.get_mut(name))
+                .ok_or_else(|| format!("{path}: no field {name:?}"))?,
+            Step::Index(i) => here
+                .as_array_mut()
+                .and_then(|a| a.get_mut(*i))
+                .ok_or_else(|| format!("{path}: no entry [{i}]"))?,
+        };
+    }
+    *here = new;
+    Ok(())
+}
+
+enum Step {
+    Field(String),
+    Index(usize),
+}
+
+impl SweepFile {
+    /// Reads and checks a sweep file: seeds in order, a non-empty grid of non-empty axes, and
+    /// every cell a valid experiment.
+    fn read(path: &Path) -> Result<(Self, ExperimentConfig, Vec<Vec<usize>>), Failure> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let file: Self = ron::from_str(&text).map_err(|e| {
+            Failure::Input(format!(
+                "{}:{}:{}: {}",
+                path.display(),
+                e.span.start.line,
+                e.span.start.col,
+                e.code
+            ))
+        })?;
+        if file.seeds.0 > file.seeds.1 {
+            return Err(Failure::Input(format!(
+                "{}: seeds: {:?} is not in order",
+                path.display(),
+                file.seeds
+            )));
+        }
+        for (k, axis) in file.grid.iter().enumerate() {
+            if axis.fields.is_empty() || axis.values.is_empty() {
+                return Err(Failure::Input(format!(
+                    "{}: grid[{k}] needs at least one field and one value",
+                    path.display()
+                )));
+            }
+        }
+        let base = ExperimentConfig::read(&file.config).map_err(|e| Failure::Input(e.to_string()))?;
+        let cells = cells(&file.grid);
+        let seeds = (file.seeds.1 - file.seeds.0).saturating_add(1);
+        if (cells.len() as u64).saturating_mul(seeds) > MAX_RUNS as u64 {
+            return Err(Failure::Input(format!(
+                "{}: {} cells x {seeds} seeds is more than {MAX_RUNS} runs",
+                path.display(),
+                cells.len()
+            )));
+        }
+        // Every cell checked before anything runs.
+        for c in &cells {
+            let config = file
+                .cell_config(&base, c, file.seeds.0)
+                .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+            config.check().map_err(|e| {
+                Failure::Input(format!("{}: {}", path.display(), LoadError::checked(&file.config, e)))
+            })?;
+        }
+        Ok((file, base, cells))
+    }
+
+    /// The experiment of a cell and a seed.
+    fn cell_config(
+        &self,
+        base: &ExperimentConfig,
+        cell: &[usize],
+        seed: u64,
+    ) -> Result<ExperimentConfig, String> {
+        let mut value = serde_json::to_value(base).map_err(|e| e.to_string())?;
+        for (axis, &v) in self.grid.iter().zip(cell) {
+            let new = serde_json::to_value(&axis.values[v]).map_err(|e| e.to_string())?;
+            for field in &axis.fields {
+                set_path(&mut value, field, new.clone())?;
+            }
+        }
+        let mut config: ExperimentConfig =
+            serde_json::from_value(value).map_err(|e| format!("cell {cell:?}: {e}"))?;
+        config.seed = seed;
+        Ok(config)
+    }
+
+    /// `field = value` for each field of a cell.
+    fn settings(&self, cell: &[usize]) -> Vec<String> {
+        self.grid
+            .iter()
+            .zip(cell)
+            .flat_map(|(axis, &v)| {
+                let shown = ron::to_string(&axis.values[v]).unwrap_or_default();
+                axis.fields.iter().map(move |f| format!("{f} = {shown}"))
+            })
+            .collect()
+    }
+}
+
+/// The final figures of a run's report, by name.
+fn figures(report: &experiment::RunReport) -> BTreeMap<String, f64> {
+    let last = report.last();
+    let mut f = BTreeMap::new();
+    f.insert("position_m".into(), last.position_m);
+    f.insert("position_pct_of_workspace".into(), last.position_pct);
+    if let Some(o) = last.orientation_deg {
+        f.insert("orientation_deg".into(), o);
+    }
+    f.insert("gross_position_m".into(), last.gross_position_m);
+    if let Some(o) = last.gross_orientation_deg {
+        f.insert("gross_orientation_deg".into(), o);
+    }
+    for c in &last.by_corrections {
+        f.insert(format!("position_pct_k{}", c.corrections), c.position_pct_of_workspace);
+        if let Some(o) = c.orientation_deg {
+            f.insert(format!("orientation_deg_k{}", c.corrections), o);
+        }
+    }
+    for g in &report.grasps {
+        let name = format!("{:?}", g.stats.approach).to_lowercase();
+        f.insert(format!("grasp_{name}_success_rate"), g.stats.success_rate);
+        f.insert(format!("grasp_{name}_end_to_end_success_rate"), g.stats.end_to_end_success_rate);
+    }
+    f
+}
+
+impl Sweep {
+    pub fn run(&self) -> Result<(), Failure> {
+        let (file, base, cells) = SweepFile::read(&self.file)?;
+        let (part, parts) = self.shard.as_deref().map_or(Ok((0, 1)), shard)?;
+        if self.jobs == Some(0) {
+            return Err(Failure::Input("--jobs: must be at least 1".into()));
+        }
+        let jobs = self.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let stem = self.file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+        let out = self.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/sweep-{stem}")));
+        let runs_dir = out.join("runs");
+        std::fs::create_dir_all(&runs_dir)
+            .map_err(|e| Failure::Other(format!("{}: {e}", runs_dir.display())))?;
+        let sweep_text = serde_json::to_string_pretty(&file).map_err(|e| Failure::Other(e.to_string()))?;
+        write_atomic(&out.join("sweep.json"), sweep_text.as_bytes())?;
+        let all: Vec<(usize, u64)> =
+            (0..cells.len()).flat_map(|c| (file.seeds.0..=file.seeds.1).map(move |s| (c, s))).collect();
+        let mine: Vec<(usize, u64)> =
+            all.iter().enumerate().filter(|(j, _)| j % parts == part).map(|(_, &r)| r).collect();
+        eprintln!(
+            "sweep {}: {} cells x {} seeds = {} runs; this shard {part}/{parts}: {} runs on {jobs} workers",
+            self.file.display(),
+            cells.len(),
+            file.seeds.1 - file.seeds.0 + 1,
+            all.len(),
+            mine.len()
+        );
+        let next = AtomicUsize::new(0);
+        let failure: Mutex<Option<Failure>> = Mutex::new(None);
+        std::thread::scope(|scope| {
+            for _ in 0..jobs.min(mine.len().max(1)) {
+                scope.spawn(|| {
+                    loop {
+                        let j = next.fetch_add(1, Ordering::SeqCst);
+                        let Some(&(cell, seed)) = mine.get(j) else { break };
+                        if failure.lock().map(|f| f.is_some()).unwrap_or(true) {
+                            break;
+                        }
+                        if let Err(e) = one_run(&file, &base, &cells[cell], cell, seed, &runs_dir)
+                            && let Ok(mut f) = failure.lock()
+                        {
+                            f.get_or_insert(e);
+                        }
+                    }
+                });
+            }
+        });
+        if let Some(e) = failure.into_inner().ok().flatten() {
+            return Err(e);
+        }
+        if parts == 1 {
+            merge(std::slice::from_ref(&out), &out)?;
+            eprintln!("results in {}", out.join("sweep.csv").display());
+        } else {
+            eprintln!("shard done; merge the shards with: cargo xtask merge DIR... --out DIR");
+        }
+        Ok(())
+    }
+}
+
+/// One run of a sweep, its result written to `runs/cellC-seedS.json`.
+fn one_run(
+    file: &SweepFile,
+    base: &ExperimentConfig,
+    cell: &[usize],
+    index: usize,
+    seed: u64,
+    runs: &Path,
+) -> Result<(), Failure> {
+    let config = file.cell_config(base, cell, seed).map_err(Failure::Input)?;
+    let experiment = config.check().map_err(|e| Failure::Input(e.to_string()))?;
+    let report = experiment::run(&experiment, &mut |_| {})
+        .map_err(|e| Failure::Other(format!("cell {index} seed {seed}: {e}")))?;
+    let result = RunResult { cell: index, seed, settings: file.settings(cell), figures: figures(&report) };
+    let text = serde_json::to_string_pretty(&result).map_err(|e| Failure::Other(e.to_string()))?;
+    write_atomic(&runs.join(format!("cell{index}-seed{seed}.json")), text.as_bytes())
+}

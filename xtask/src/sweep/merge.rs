@@ -1,0 +1,102 @@
+//! The merge of a sweep's shards: every run found, grouped by grid cell, into `sweep.csv` (mean,
+//! standard deviation, minimum and maximum of every final figure) and `sweep-summary.json`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::{Merge, RunResult, SweepFile, cells};
+use crate::Failure;
+use crate::files::write_atomic;
+
+impl Merge {
+    pub fn run(&self) -> Result<(), Failure> {
+        merge(&self.dirs, &self.out)?;
+        eprintln!("results in {}", self.out.join("sweep.csv").display());
+        Ok(())
+    }
+}
+
+/// Gathers the runs of `dirs` (one sweep's shards) into `out/sweep.csv` and `out/sweep.json`.
+pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let mut sweep: Option<SweepFile> = None;
+    let mut runs: BTreeMap<(usize, u64), RunResult> = BTreeMap::new();
+    for dir in dirs {
+        let path = dir.join("sweep.json");
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let this: SweepFile =
+            serde_json::from_str(&text).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        if sweep.as_ref().is_some_and(|s| *s != this) {
+            return Err(Failure::Input(format!(
+                "{}: another sweep than {}",
+                dir.display(),
+                dirs[0].display()
+            )));
+        }
+        sweep = Some(this);
+        let runs_dir = dir.join("runs");
+        let entries = std::fs::read_dir(&runs_dir)
+            .map_err(|e| Failure::Input(format!("{}: {e}", runs_dir.display())))?;
+        for entry in entries {
+            let p = entry.map_err(|e| Failure::Input(e.to_string()))?.path();
+            if p.extension().is_none_or(|x| x != "json") {
+                continue;
+            }
+            let text =
+                std::fs::read_to_string(&p).map_err(|e| Failure::Input(format!("{}: {e}", p.display())))?;
+            let r: RunResult =
+                serde_json::from_str(&text).map_err(|e| Failure::Input(format!("{}: {e}", p.display())))?;
+            runs.insert((r.cell, r.seed), r);
+        }
+    }
+    let sweep = sweep.expect("at least one folder");
+    let cells = cells(&sweep.grid);
+    let seeds = sweep.seeds.1 - sweep.seeds.0 + 1;
+    let expected = cells.len() as u64 * seeds;
+    if (runs.len() as u64) != expected {
+        return Err(Failure::Input(format!(
+            "{} of the sweep's {expected} runs found in the folders given: a shard is missing or unfinished",
+            runs.len()
+        )));
+    }
+    let names: Vec<String> = {
+        let mut n: Vec<String> = runs.values().flat_map(|r| r.figures.keys().cloned()).collect();
+        n.sort();
+        n.dedup();
+        n
+    };
+    let mut csv = String::from("cell,settings,runs");
+    for n in &names {
+        let _ = write!(csv, ",{n}_mean,{n}_sd,{n}_min,{n}_max");
+    }
+    csv.push('\n');
+    let mut json_cells = Vec::new();
+    for (c, cell) in cells.iter().enumerate() {
+        let mine: Vec<&RunResult> = runs.range((c, 0)..=(c, u64::MAX)).map(|(_, r)| r).collect();
+        let settings = sweep.settings(cell).join("; ");
+        let _ = write!(csv, "{c},\"{}\",{}", settings.replace('"', "'"), mine.len());
+        let mut stats = BTreeMap::new();
+        for n in &names {
+            let v: Vec<f64> = mine.iter().filter_map(|r| r.figures.get(n).copied()).collect();
+            let k = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / k;
+            let sd = if v.len() > 1 {
+                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+            } else {
+                0.0
+            };
+            let (min, max) =
+                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            let _ = write!(csv, ",{mean},{sd},{min},{max}");
+            stats.insert(n.clone(), serde_json::json!({ "mean": mean, "sd": sd, "min": min, "max": max }));
+        }
+        csv.push('\n');
+        json_cells.push(serde_json::json!({ "cell": c, "settings": sweep.settings(cell), "runs": mine.len(), "figures": stats }));
+    }
+    std::fs::create_dir_all(out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
+    write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
+    let json = serde_json::json!({ "sweep": sweep, "cells": json_cells });
+    let text = serde_json::to_string_pretty(&json).map_err(|e| Failure::Other(e.to_string()))?;
+    write_atomic(&out.join("sweep-summary.json"), text.as_bytes())
+}
