@@ -89,13 +89,7 @@ impl Analyse {
         let slide = experiment.config().learner.slide;
         let (leaves, points) = match &learner {
             TaskLearner::Gripper(l) => {
-                let plant = GripperPlant {
-                    arm: world.arm(),
-                    rig: world.rig(),
-                    cylinder_length: world.cylinder().length,
-                    slide,
-                    end_rule: grasp::EndRule::Book,
-                };
+                let plant = GripperPlant::new(&world, slide, grasp::EndRule::Book);
                 analyse(l, &plant, &experiment, self.h)
             }
             TaskLearner::Wrist(l) => {

@@ -271,18 +271,15 @@ mod tests {
         let w = change.apply(&base, "changes[0].change").unwrap();
         let (old, new) = (base.cameras[0], w.cameras[0]);
         assert!((new.position - old.position - Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-12);
-        let (Orientation::LookAt { target: t0, .. }, Orientation::LookAt { target: t1, .. }) =
-            (old.orientation, new.orientation)
-        else {
-            panic!("look-at cameras")
+        // The default cameras look at a target: the line of sight is target minus position.
+        let sight_of = |orientation: Orientation, position: nalgebra::Point3<f64>| match orientation {
+            Orientation::LookAt { target, .. } => Some(target - position),
+            Orientation::Axes { .. } => None,
         };
+        let before = sight_of(old.orientation, old.position).unwrap();
+        let after = sight_of(new.orientation, new.position).unwrap();
         // The old line of sight (0, 1.4, -0.6) turned by 90 degrees about z: (-1.4, 0, -0.6).
-        let sight = t1 - new.position;
-        assert!(
-            (sight - Vector3::new(-(t0 - old.position).y, (t0 - old.position).x, (t0 - old.position).z))
-                .norm()
-                < 1e-12
-        );
+        assert!((after - Vector3::new(-before.y, before.x, before.z)).norm() < 1e-12);
         assert_eq!(w.cameras[1], base.cameras[1]);
     }
 

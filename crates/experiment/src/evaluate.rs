@@ -347,13 +347,7 @@ pub fn corrections_errors(
     }
     let ends = crate::special_end(experiment)?;
     let world = experiment.world();
-    let plant = grasp::GripperPlant {
-        arm: world.arm(),
-        rig: world.rig(),
-        cylinder_length: world.cylinder().length,
-        slide: experiment.config().learner.slide,
-        end_rule: ends.rule,
-    };
+    let plant = grasp::GripperPlant::new(world, experiment.config().learner.slide, ends.rule);
     let tests = test_set(experiment);
     let signals = exact_signals(&plant, &tests);
     Ok(evaluate_with(learner, &plant, world, &tests, signals.as_deref(), &evaluation, true, pool)

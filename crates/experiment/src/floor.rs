@@ -38,7 +38,9 @@ pub fn floor(experiment: &Experiment, corrections: usize) -> Option<Vec<Correcti
     }
     let model_world = World::new(&ideal).expect("a checked world without noise is valid");
     let slide = config.learner.slide;
-    let (measured, model) = (plant(world, slide), plant(&model_world, slide));
+    let book = grasp::EndRule::Book;
+    let (measured, model) =
+        (GripperPlant::new(world, slide, book), GripperPlant::new(&model_world, slide, book));
     let tests = test_set(experiment);
     let mut positions = vec![Vec::with_capacity(tests.len()); corrections + 1];
     let mut orientations = vec![0.0; corrections + 1];
@@ -60,17 +62,6 @@ pub fn floor(experiment: &Experiment, corrections: usize) -> Option<Vec<Correcti
             .map(|(k, (p, &o))| CorrectionsError::from_errors(k, p, Some(o), length))
             .collect(),
     )
-}
-
-/// The arm with gripper in `w`, its controlled point `slide` out, the book's special end.
-fn plant(w: &World, slide: f64) -> GripperPlant<'_> {
-    GripperPlant {
-        arm: w.arm(),
-        rig: w.rig(),
-        cylinder_length: w.cylinder().length,
-        slide,
-        end_rule: grasp::EndRule::Book,
-    }
 }
 
 /// One cylinder: the noisy target, the model's solution, the corrections; the true errors after

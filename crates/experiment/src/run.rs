@@ -220,11 +220,6 @@ pub fn resume(
     drive(&experiment, Start::Checkpoint(Box::new(checkpoint)), options, observer)
 }
 
-/// The arm with gripper in world `w` as a plant whose controlled point lies `slide` out.
-fn gripper_plant(w: &World, slide: f64, end_rule: grasp::EndRule) -> GripperPlant<'_> {
-    GripperPlant { arm: w.arm(), rig: w.rig(), cylinder_length: w.cylinder().length, slide, end_rule }
-}
-
 /// The arm without gripper in world `w` as a plant.
 fn wrist_plant(w: &World) -> WristPlant<'_> {
     WristPlant { arm: w.wrist_arm(), rig: w.rig() }
@@ -264,19 +259,19 @@ fn drive<'a>(
         Controller::Gripper(controller) => {
             let ends = special_end(experiment)?;
             let (slide, rule) = (config.learner.slide, ends.rule);
-            let slid_in = move |w: &'a World| gripper_plant(w, slide, rule);
-            let centre_in = move |w: &'a World| gripper_plant(w, 0.0, rule);
+            let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
+            let centre_in = move |w: &'a World| GripperPlant::new(w, 0.0, rule);
             let (slid, centre) = (slid_in(world), centre_in(world));
             let setup = Training { experiment, controller, plant: &slid_in, pool: pool.as_ref(), snapshots };
             let trained = match config.learner.training {
                 crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
-                    l.train_step(&gripper_plant(w, slide, rule), c, rng)
+                    l.train_step(&GripperPlant::new(w, slide, rule), c, rng)
                 })?,
                 crate::Training::Approach { gain } => {
                     train(&setup, from, every, observer, &mut |l, w, c, rng| {
                         l.train_step_approach(
-                            &gripper_plant(w, slide, rule),
-                            &gripper_plant(w, 0.0, rule),
+                            &GripperPlant::new(w, slide, rule),
+                            &GripperPlant::new(w, 0.0, rule),
                             gain,
                             c,
                             rng,
@@ -348,7 +343,7 @@ fn drive<'a>(
                         _ => Control::Continue,
                     };
                     let done = train(&direct, Start::Fresh, None, &mut ask, &mut |l, w, c, rng| {
-                        l.train_step(&gripper_plant(w, 0.0, rule), c, rng)
+                        l.train_step(&GripperPlant::new(w, 0.0, rule), c, rng)
                     })?;
                     let Trained::Finished(direct_report, direct_learner, _) = done else {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));

@@ -65,6 +65,15 @@ pub struct GripperPlant<'a> {
     pub end_rule: EndRule,
 }
 
+impl<'a> GripperPlant<'a> {
+    /// The arm with gripper of `world` seen through its cameras, the controlled point `slide`
+    /// in front of the gripper centre, cylinders' special ends chosen by `end_rule`.
+    #[must_use]
+    pub fn new(world: &'a crate::World, slide: f64, end_rule: EndRule) -> Self {
+        Self { arm: world.arm(), rig: world.rig(), cylinder_length: world.cylinder().length, slide, end_rule }
+    }
+}
+
 impl GripperPlant<'_> {
     fn pose_error(&self, c: &Cylinder, pose: &kinematics::Pose) -> PostureError {
         // The angle between the lines of n and the axis: atan2(|n x a|, |n . a|), accurate
