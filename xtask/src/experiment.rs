@@ -1,7 +1,6 @@
 //! `cargo xtask run CONFIG` and `cargo xtask resume DIR`: parse and check the experiment, run
 //! it with checkpoints and Ctrl-C handling, write its results.
 
-use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -152,7 +151,10 @@ impl Run {
                 Begin::State(Box::new(saved.learner))
             }
         };
-        let claim = Claim::new(&out, ClaimMode::New { force: self.force })?;
+        // The same experiment and seed run again replace their own results; anything else in
+        // the folder needs --force.
+        let force = self.force || crate::files::replaceable(&out, &config.name, config.seed)?;
+        let claim = Claim::new(&out, ClaimMode::New { force })?;
         self.common.execute(claim, &out, &experiment, begin, self.time_budget)
     }
 }
@@ -160,6 +162,14 @@ impl Run {
 impl Resume {
     pub fn run(&self) -> Result<(), Failure> {
         let path = self.dir.join(CHECKPOINT_FILE);
+        // A run that finished has nothing to resume: said, and not an error.
+        if !path.exists() && self.dir.join("summary.json").is_file() {
+            println!(
+                "{}: the run is finished (summary.json, no checkpoint): nothing to resume",
+                self.dir.display()
+            );
+            return Ok(());
+        }
         let text =
             std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         let checkpoint: Checkpoint = serde_json::from_str(&text)
@@ -203,11 +213,15 @@ impl Common {
         };
         let options = self.options(resumed)?;
         let no_figures = self.no_figures || resumed.is_some_and(|o| o.no_figures);
-        let stored = StoredOptions {
+        // The wall time of the parts before this one (a resumed run), carried by checkpoints.
+        let earlier = resumed.map_or(0.0, |o| o.elapsed_s);
+        let start = Instant::now();
+        let stored = |start: Instant| StoredOptions {
             threads: options.threads,
             checkpoint_every: options.checkpoint_every,
             no_figures,
             time_budget,
+            elapsed_s: earlier + start.elapsed().as_secs_f64(),
         };
         // SIGINT (Ctrl-C) and SIGTERM each raise a flag of their own; the run stops at the next
         // step with a checkpoint and exits with 128 plus the signal's number.
@@ -229,24 +243,13 @@ impl Common {
                 signal_hook::consts::SIGINT
             }
         };
-        let progress = std::io::stderr().is_terminal();
-        let start = Instant::now();
-        let mut last_drawn = Instant::now();
+        let mut progress = crate::progress::Progress::new();
         let mut write_error = None;
         // A folder that holds a checkpoint is kept whatever happens next.
         let kept_checkpoint = std::cell::Cell::new(false);
         let mut observer = |event: Event<'_>| match event {
             Event::Step(step, steps) => {
-                if progress && (last_drawn.elapsed().as_millis() > 100 || step == steps) {
-                    last_drawn = Instant::now();
-                    let width = 40;
-                    let filled = step * width / steps;
-                    eprint!("\r[{}{}] {step}/{steps}", "#".repeat(filled), " ".repeat(width - filled));
-                    if step == steps {
-                        eprintln!();
-                    }
-                    let _ = std::io::stderr().flush();
-                }
+                progress.update("training and tests", step, steps);
                 if interrupted() || self.stop_at_step == Some(step) {
                     Control::Stop
                 } else {
@@ -255,19 +258,16 @@ impl Common {
             }
             Event::Checkpoint(cp) => {
                 kept_checkpoint.set(true);
-                if let Err(e) = save_checkpoint(out, cp, stored) {
+                if let Err(e) = save_checkpoint(out, cp, stored(start)) {
                     write_error = Some(e);
                     return Control::Stop;
                 }
                 Control::Continue
             }
             Event::Evaluated(_) => Control::Continue,
-            Event::Phase(_) => {
-                if interrupted() || self.stop_at_phase {
-                    Control::Stop
-                } else {
-                    Control::Continue
-                }
+            Event::Phase(phase, done, total) => {
+                progress.update(phase, done, total);
+                if interrupted() || self.stop_at_phase { Control::Stop } else { Control::Continue }
             }
         };
         let outcome = match from {
@@ -285,14 +285,12 @@ impl Common {
         if let Some(e) = write_error {
             return Err(e);
         }
-        let wall = start.elapsed().as_secs_f64();
+        let wall = crate::outputs::WallTime { this_part: start.elapsed().as_secs_f64(), earlier };
         match outcome {
             Outcome::Stopped(cp) => {
-                save_checkpoint(out, &cp, stored)?;
+                save_checkpoint(out, &cp, stored(start))?;
                 claim.keep();
-                if progress {
-                    eprintln!();
-                }
+                progress.end_line();
                 eprintln!(
                     "stopped after step {} of {}; checkpoint in {}; continue with: cargo xtask resume {}",
                     cp.learner.step,
@@ -319,16 +317,22 @@ impl Common {
                 // figures left out, and the exit code says so.
                 let late_signal = interrupted();
                 if !no_figures && !late_signal {
-                    crate::figures::write_all(out, experiment, &report)?;
+                    crate::figures::write_all(out, experiment, &report, &mut progress)?;
+                }
+                if !late_signal {
+                    let page = crate::report::render(&[out.to_owned()])?;
+                    write_atomic(&out.join(crate::report::REPORT_FILE), page.as_bytes())?;
                 }
                 let cp = out.join(CHECKPOINT_FILE);
                 if cp.exists() {
                     std::fs::remove_file(&cp)
                         .map_err(|e| Failure::Other(format!("{}: {e}", cp.display())))?;
                 }
+                progress.end_line();
+                // The results on stdout, everything else on stderr.
                 for g in &report.grasps {
                     let st = &g.stats;
-                    eprintln!(
+                    println!(
                         "grasps ({:?}): success {:.1} %, collisions: transit {:.1} %, pre-grasp {:.1} %, approach {:.1} %; from below {:.1} %",
                         st.approach,
                         100.0 * st.success_rate,
@@ -339,13 +343,14 @@ impl Common {
                     );
                 }
                 let last = report.last();
-                eprintln!(
-                    "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {wall:.2} s; results in {}",
+                println!(
+                    "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {:.2} s; results in {}",
                     config.name,
                     last.step,
                     last.position_m,
                     last.position_pct,
                     last.orientation_deg.map_or("n/a".to_owned(), |o| format!("{o:.3} deg")),
+                    wall.total(),
                     out.display()
                 );
                 if late_signal {

@@ -9,7 +9,7 @@ use experiment::{CorrectionsError, TaskLearner};
 
 use crate::Failure;
 use crate::files::write_atomic;
-use crate::svg::{Panel, Svg, to_png};
+use crate::svg::{COLOURS, Panel, Svg, decades, to_png};
 
 /// `cargo xtask feedback RESULTS_DIR... --out STEM`.
 #[derive(Debug, clap::Args)]
@@ -87,9 +87,6 @@ impl Feedback {
 /// Which error of a [`CorrectionsError`] a panel shows.
 type Measure = fn(&CorrectionsError) -> Option<f64>;
 
-/// Colours of the series, in order.
-const COLOURS: [&str; 6] = ["#1f4e9c", "#b5351b", "#2e8540", "#7a3f9d", "#c28a00", "#444444"];
-
 /// Error against K on log-log axes: positioning error (% of the workspace) and orientation
 /// error (degrees), one line per series.
 fn figure(series: &[Series]) -> String {
@@ -97,16 +94,13 @@ fn figure(series: &[Series]) -> String {
     let mut svg = Svg::new(left + 2.0 * (w + gap), top + h + 60.0 + 16.0 * series.len() as f64);
     let k_max = series.iter().flat_map(|s| s.by_corrections.iter().map(|c| c.corrections)).max().unwrap_or(1);
     let x = (0.0, (k_max as f64).log10().max(0.1) * 1.05);
-    let panel_of = |index: usize, values: &mut dyn Iterator<Item = f64>| {
-        let (lo, hi) = values
-            .filter(|v| v.is_finite() && *v > 0.0)
-            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-        let (lo, hi) = if lo.is_finite() {
-            (lo.log10().floor(), hi.log10().ceil().max(lo.log10().floor() + 1.0))
-        } else {
-            (-1.0, 0.0)
-        };
-        Panel { left: left + index as f64 * (w + gap), top, width: w, height: h, x, y: (lo, hi) }
+    let panel_of = |index: usize, values: &mut dyn Iterator<Item = f64>| Panel {
+        left: left + index as f64 * (w + gap),
+        top,
+        width: w,
+        height: h,
+        x,
+        y: decades(values),
     };
     let parts: [(&str, &str, Measure); 2] = [
         ("positioning error (% of workspace length)", "positioning error", |c| {

@@ -11,37 +11,64 @@ use nested_som::NestedSom;
 
 use crate::Failure;
 use crate::files::write_atomic;
-use crate::svg::{Panel, Svg, to_png};
+use crate::progress::Progress;
+use crate::svg::{Panel, Svg, decades, to_png};
 
 mod adaptation;
 mod strobe;
 
-/// Writes every figure the run supports into `out`.
-pub fn write_all(out: &Path, experiment: &Experiment, report: &RunReport) -> Result<(), Failure> {
+/// Writes every figure the run supports into `out`, the PNGs rasterised in parallel.
+pub fn write_all(
+    out: &Path,
+    experiment: &Experiment,
+    report: &RunReport,
+    progress: &mut Progress,
+) -> Result<(), Failure> {
     let (config, world) = (experiment.config(), experiment.world());
+    let mut figures: Vec<(&str, String)> = Vec::new();
     // Fig. 12.5 draws the top level in both focal planes: it needs a top level over the whole
     // position part of the signal (both cameras' image points).
     if config.network.levels[0].input == (0..4) && drawable(report) {
-        save(out, "fig12_5", &fig12_5(config, world, &report.snapshots))?;
+        figures.push(("fig12_5", fig12_5(config, world, &report.snapshots)));
     }
     if let Some(svg) = fig12_6(config, &report.snapshots).filter(|_| drawable(report)) {
-        save(out, "fig12_6", &svg)?;
+        figures.push(("fig12_6", svg));
     }
-    save(out, "fig12_7", &fig12_7(config, report))?;
+    figures.push(("fig12_7", fig12_7(config, report)));
     if let Some(svg) = adaptation::figure(config, report) {
-        save(out, "adaptation", &svg)?;
+        figures.push(("adaptation", svg));
     }
     if let Some(g) = report.grasps.first() {
         if let Some((c, o)) = &g.success_example {
-            save(out, "fig12_9", &strobe::strobe(config, world, c, o, "Fig. 12.9: a successful grasp"))?;
+            figures.push(("fig12_9", strobe::strobe(config, world, c, o, "Fig. 12.9: a successful grasp")));
         }
         if let Some((c, o)) = &g.failure_example {
-            save(
-                out,
-                "fig12_10",
-                &strobe::strobe(config, world, c, o, "Fig. 12.10 analogue: a failed grasp"),
-            )?;
+            figures.push(("fig12_10", strobe::strobe(config, world, c, o, "Fig. 12.10: a failed grasp")));
         }
+    }
+    let total = figures.len();
+    progress.update("figures", 0, total);
+    for (name, svg) in &figures {
+        write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
+    }
+    // The PNGs, the slow part, on as many threads as there are cores.
+    let rendered: Vec<Result<Vec<u8>, Failure>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = figures
+            .iter()
+            .map(|(name, svg)| {
+                scope.spawn(move || to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}"))))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| Err(Failure::Other("a figure's rasterisation failed".into())))
+            })
+            .collect()
+    });
+    for (i, ((name, _), png)) in figures.iter().zip(rendered).enumerate() {
+        write_atomic(&out.join(format!("{name}.png")), &png?)?;
+        progress.update("figures", i + 1, total);
     }
     Ok(())
 }
@@ -57,12 +84,6 @@ fn drawable(report: &RunReport) -> bool {
         let below = if s.som.depth() > 1 { s.som.node_count(1) } else { 0 };
         s.som.node_count(0) + below <= MAX_DRAWN_UNITS
     })
-}
-
-fn save(out: &Path, name: &str, svg: &str) -> Result<(), Failure> {
-    write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
-    let png = to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}")))?;
-    write_atomic(&out.join(format!("{name}.png")), &png)
 }
 
 /// A range covering `values` with a margin, of at least `min_span`.
@@ -127,7 +148,7 @@ fn fig12_5(config: &ExperimentConfig, world: &World, snapshots: &[Snapshot]) -> 
             for n in 0..snap.som.node_count(0) {
                 svg.circle(w(n), 2.2, "#1f4e9c");
             }
-            // As in the seed, each node's sub-lattice drawn schematically at the node: its
+            // As in the book, each node's sub-lattice drawn schematically at the node: its
             // orientation weights in this camera's plane, shrunk to a small glyph.
             if snap.som.depth() == 2 && snap.som.spec().levels[1].input == (4..8) {
                 let glyph = 2.0 * half / 45.0;
@@ -234,42 +255,57 @@ fn fig12_6(config: &ExperimentConfig, snapshots: &[Snapshot]) -> Option<String> 
 }
 
 /// Fig. 12.7: the mean positioning error (in % of the workspace length) and the mean
-/// orientation error (degrees) of the tests against training steps.
+/// orientation error (degrees) of the tests against training steps, on linear axes as in the
+/// book or, with `figures.log_errors`, on log axes.
 fn fig12_7(config: &ExperimentConfig, report: &RunReport) -> String {
     let evals = &report.evaluations;
     let has_orientation = evals.iter().any(|e| e.orientation_deg.is_some());
-    let (w, h, left, top, gap) = (420.0, 300.0, 80.0, 50.0, 90.0);
+    let log = config.figures.log_errors;
+    let (w, h, left, top, gap) = (420.0, 300.0, 86.0, 50.0, 90.0);
     let panels = if has_orientation { 2.0 } else { 1.0 };
     let mut svg = Svg::new(left + panels * (w + gap), top + h + 60.0);
     let steps = config.steps as f64;
-    let mut draw = |index: f64, values: Vec<(f64, f64)>, label: &str, title: &str, colour: &str| {
-        let max = values.iter().map(|v| v.1).fold(0.0, f64::max);
-        let panel = Panel {
-            left: left + index * (w + gap),
-            top,
-            width: w,
-            height: h,
-            x: (0.0, steps),
-            y: (0.0, max * 1.05),
+    let mut draw = |index: f64,
+                    values: Vec<(f64, f64)>,
+                    label: &str,
+                    title: &str,
+                    unit: &str,
+                    colour: &str| {
+        let y = if log {
+            decades(values.iter().map(|v| v.1))
+        } else {
+            (0.0, values.iter().map(|v| v.1).fold(0.0, f64::max) * 1.05)
         };
-        let pts: Vec<_> = values.iter().map(|&(x, y)| panel.map(x, y)).collect();
+        let panel = Panel { left: left + index * (w + gap), top, width: w, height: h, x: (0.0, steps), y };
+        let at = |x: f64, v: f64| panel.map(x, if log { v.log10() } else { v });
+        let pts: Vec<_> = values.iter().filter(|v| !log || v.1 > 0.0).map(|&(x, v)| at(x, v)).collect();
         svg.polyline(&pts, colour, 1.5);
-        panel.axes(&mut svg, "learning steps", label, title);
-        // The final value, written in the panel.
+        if log {
+            panel.log_y_axes(&mut svg, "learning steps", label, title);
+        } else {
+            panel.axes(&mut svg, "learning steps", label, title);
+        }
+        // The final value, with its unit, written in the panel.
         if let Some(&(_, y)) = values.last() {
-            svg.text((panel.left + w - 8.0, top + 20.0), &format!("final {y:.3}"), 11.0, "end", 0.0);
+            svg.text((panel.left + w - 8.0, top + 20.0), &format!("final {y:.3} {unit}"), 11.0, "end", 0.0);
         }
     };
     let pos = evals.iter().map(|e| (e.step as f64, e.position_pct)).collect();
-    draw(0.0, pos, "positioning error (% of workspace length)", "positioning error", "#1f4e9c");
+    draw(0.0, pos, "positioning error (% of workspace length)", "positioning error", "%", "#1f4e9c");
     if has_orientation {
         let ori = evals.iter().filter_map(|e| Some((e.step as f64, e.orientation_deg?))).collect();
-        draw(1.0, ori, "orientation error (degrees)", "orientation error", "#b5351b");
+        draw(1.0, ori, "orientation error (degrees)", "orientation error", "deg", "#b5351b");
     }
+    // The arm without gripper (chapter 11) reaches for points, not cylinders.
+    let (figure, targets) = if has_orientation {
+        ("Fig. 12.7", "test cylinders")
+    } else {
+        ("Chapter 11 (as Fig. 12.7)", "test target points")
+    };
     svg.text(
         (left + panels * (w + gap) / 2.0 - gap / 2.0, 20.0),
         &format!(
-            "Fig. 12.7 ({}, seed {}): mean errors of {} test cylinders, learning paused",
+            "{figure} ({}, seed {}): mean errors of {} {targets}, learning paused",
             config.name, config.seed, config.evaluation.cylinders
         ),
         14.0,

@@ -153,3 +153,63 @@ impl Drop for Claim {
         }
     }
 }
+
+/// Whether a run of experiment `name` with `seed` may replace the contents of `dir` without
+/// `--force`: `dir` holds a finished run of the same experiment and seed (its `summary.json`)
+/// and nothing but the files runs and `analyse` write there. `Ok(false)` if `dir` does not exist.
+///
+/// # Errors
+/// [`Failure::Input`] saying why the folder is kept: another experiment's or seed's results, a
+/// checkpoint of a stopped run, an unfinished run, or a file no run writes.
+pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
+    if !dir.exists() {
+        return Ok(false);
+    }
+    let refuse = |why: String| {
+        Err(Failure::Input(format!(
+            "{}: results folder exists and {why}; pass --force to replace its contents, or --out another folder",
+            dir.display()
+        )))
+    };
+    if !dir.is_dir() {
+        return refuse("is not a folder".into());
+    }
+    if dir.join("checkpoint.json").exists() {
+        return refuse("holds the checkpoint of a stopped run (cargo xtask resume continues it)".into());
+    }
+    let summary: Option<serde_json::Value> =
+        std::fs::read_to_string(dir.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
+    let Some(summary) = summary else {
+        return refuse("holds no finished run".into());
+    };
+    let (was_name, was_seed) = (summary["name"].as_str().unwrap_or("?"), summary["seed"].as_u64());
+    if was_name != name || was_seed != Some(seed) {
+        return refuse(format!(
+            "holds the results of {was_name} seed {}",
+            was_seed.map_or("?".into(), |s| s.to_string())
+        ));
+    }
+    let fail = |e: std::io::Error| Failure::Other(format!("{}: {e}", dir.display()));
+    for entry in std::fs::read_dir(dir).map_err(fail)? {
+        let file = entry.map_err(fail)?.file_name().to_string_lossy().into_owned();
+        if !written_by_runs(&file) {
+            return refuse(format!("holds {file}, which no run writes"));
+        }
+    }
+    Ok(true)
+}
+
+/// Whether a run (or `analyse`, into a run's folder) writes a file of this name; the lock is
+/// left to the claim.
+fn written_by_runs(file: &str) -> bool {
+    let (stem, ext) = file.rsplit_once('.').unwrap_or((file, ""));
+    match ext {
+        "csv" | "json" | "html" | "svg" | "png" | "txt" => {
+            ["metrics", "summary", "learner", "report", "adaptation"].contains(&stem)
+                || stem.starts_with("fig12_")
+                || stem == "analysis"
+        }
+        "lock" => stem.is_empty(),
+        _ => false,
+    }
+}

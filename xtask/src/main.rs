@@ -8,6 +8,8 @@ mod figures;
 mod files;
 mod noise;
 mod outputs;
+mod progress;
+mod report;
 mod svg;
 mod sweep;
 
@@ -42,6 +44,8 @@ enum Command {
     Sweep(sweep::Sweep),
     /// Merge the shards of a sweep into sweep.csv.
     Merge(sweep::Merge),
+    /// One self-contained HTML page of results folders (runs and merged sweeps).
+    Report(report::Report),
 }
 
 /// `cargo xtask urdf --out arm.urdf`.
@@ -94,6 +98,7 @@ fn main() -> ExitCode {
         Command::Noise(cmd) => cmd.run(),
         Command::Sweep(cmd) => cmd.run(),
         Command::Merge(cmd) => cmd.run(),
+        Command::Report(cmd) => cmd.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

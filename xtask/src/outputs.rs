@@ -62,10 +62,26 @@ pub(crate) fn metrics_csv(report: &RunReport) -> String {
     s
 }
 
+/// The wall time of a run: this process's part and the parts before it (a resumed run).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WallTime {
+    /// Seconds of this process's part.
+    pub this_part: f64,
+    /// Seconds of the parts before it, as the checkpoint carried them.
+    pub earlier: f64,
+}
+
+impl WallTime {
+    /// Seconds of the whole run.
+    pub fn total(self) -> f64 {
+        self.this_part + self.earlier
+    }
+}
+
 pub(crate) fn summary_json(
     config: &ExperimentConfig,
     report: &RunReport,
-    wall: f64,
+    wall: WallTime,
     threads: usize,
 ) -> Result<String, Failure> {
     let last = report.last();
@@ -108,7 +124,8 @@ pub(crate) fn summary_json(
                 "orientation_deg": g.network.orientation_deg,
             },
         })).collect::<Vec<_>>(),
-        "wall_time_s": wall,
+        "wall_time_s": wall.total(),
+        "wall_time_earlier_parts_s": wall.earlier,
         "threads": threads,
         "config": config,
     });

@@ -20,10 +20,11 @@ impl Svg {
         Self { width, height, body }
     }
 
+    /// A line with round caps (a line of no length is a disc of its width).
     pub fn line(&mut self, a: (f64, f64), b: (f64, f64), stroke: &str, width: f64) {
         let _ = writeln!(
             self.body,
-            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{stroke}" stroke-width="{width}"/>"#,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{stroke}" stroke-width="{width}" stroke-linecap="round"/>"#,
             a.0, a.1, b.0, b.1
         );
     }
@@ -36,6 +37,15 @@ impl Svg {
         let _ = writeln!(
             self.body,
             r#"<polyline points="{pts}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-linejoin="round"/>"#
+        );
+    }
+
+    /// A dashed line (reference values).
+    pub fn dashed(&mut self, a: (f64, f64), b: (f64, f64), stroke: &str, width: f64) {
+        let _ = writeln!(
+            self.body,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{stroke}" stroke-width="{width}" stroke-dasharray="6,4"/>"#,
+            a.0, a.1, b.0, b.1
         );
     }
 
@@ -129,6 +139,56 @@ impl Panel {
         svg.text((self.left + self.width / 2.0, self.top - 8.0), title, 12.0, "middle", 0.0);
     }
 }
+
+impl Panel {
+    /// Frame, linear ticks on x, decade ticks (with 2 and 5 between) on y for a panel whose
+    /// `y` range is in log10 units, axis labels and a title.
+    pub fn log_y_axes(&self, svg: &mut Svg, x_label: &str, y_label: &str, title: &str) {
+        svg.rect(self.left, self.top, self.width, self.height, "black");
+        for t in ticks(self.x.0, self.x.1) {
+            let (px, py) = self.map(t, self.y.0);
+            svg.line((px, py), (px, py + 4.0), "black", 1.0);
+            svg.text((px, py + 15.0), &tick_label(t), 10.0, "middle", 0.0);
+        }
+        let mut decade = self.y.0.floor();
+        while decade <= self.y.1 + 1e-9 {
+            for (m, labelled) in [(1.0, true), (2.0, false), (5.0, false)] {
+                let t = decade + f64::log10(m);
+                if t < self.y.0 - 1e-9 || t > self.y.1 + 1e-9 {
+                    continue;
+                }
+                let (px, py) = self.map(self.x.0, t);
+                let length = if labelled { 4.0 } else { 2.5 };
+                svg.line((px - length, py), (px, py), "black", 1.0);
+                if labelled || self.y.1 - self.y.0 <= 2.0 {
+                    svg.text((px - 6.0, py + 3.5), &tick_label(10f64.powf(t)), 10.0, "end", 0.0);
+                }
+            }
+            decade += 1.0;
+        }
+        svg.text((self.left + self.width / 2.0, self.top + self.height + 32.0), x_label, 11.0, "middle", 0.0);
+        let (cx, cy) = (self.left - 48.0, self.top + self.height / 2.0);
+        svg.text((cx, cy), &format!("{y_label}, log scale"), 11.0, "middle", -90.0);
+        svg.text((self.left + self.width / 2.0, self.top - 8.0), title, 12.0, "middle", 0.0);
+    }
+}
+
+/// The log10 range of decades covering the positive values of `values` (at least one decade).
+pub fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    if lo.is_finite() {
+        let lo = lo.log10().floor();
+        (lo, hi.log10().ceil().max(lo + 1.0))
+    } else {
+        (-1.0, 0.0)
+    }
+}
+
+/// Line colours of series, in order.
+pub const COLOURS: [&str; 8] =
+    ["#1f4e9c", "#b5351b", "#2e8540", "#8e44ad", "#d68910", "#17a2b8", "#7f8c8d", "#c2185b"];
 
 /// About five round tick values covering `[lo, hi]`.
 pub fn ticks(lo: f64, hi: f64) -> Vec<f64> {

@@ -11,8 +11,8 @@ use crate::{Evaluation, Experiment, ExperimentConfig, Snapshot};
 
 /// The checkpoint format this crate writes and reads (2: sealed, with the run's options; 3: the
 /// options of the special-end rule, the neighbour targets, the reported corrections and the
-/// grasp approach in the config).
-pub const CHECKPOINT_VERSION: u32 = 3;
+/// grasp approach in the config; 4: the wall time of the run so far in its options).
+pub const CHECKPOINT_VERSION: u32 = 4;
 
 /// 64-bit FNV-1a of `bytes`, as 16 hex digits: a checksum against damage and edits.
 #[must_use]
@@ -38,6 +38,10 @@ pub struct StoredOptions {
     pub no_figures: bool,
     /// The time budget the run was checked within, in estimated seconds.
     pub time_budget: f64,
+    /// Seconds of wall time the run had taken when the checkpoint was written (all its parts),
+    /// so that a resumed run reports the time of the whole.
+    #[serde(default)]
+    pub elapsed_s: f64,
 }
 
 /// What makes a checkpoint tamper-evident: the hash of its config and the checksum of all its

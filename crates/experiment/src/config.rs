@@ -57,7 +57,7 @@ pub enum Training {
     Reach,
     /// Section 12.7: gross move with the slid-out point, then the first approach move
     /// `dphi = gain A (u~ - v~'_i)` with `v~'_i` the signal of the gripper centre; learning by
-    /// (12.13) and the rank-one form of (12.15). The seed's `gain` is `gamma_1 = 0.5`.
+    /// (12.13) and the rank-one form of (12.15). The book's `gain` is `gamma_1 = 0.5`.
     Approach {
         /// Step size of the first approach move.
         gain: f64,
@@ -168,6 +168,9 @@ pub struct FiguresConfig {
     pub snapshots: Vec<usize>,
     /// Lattice coordinates, in the top level, of the node whose sub-lattice Fig. 12.6 shows.
     pub subnet: Vec<usize>,
+    /// Fig. 12.7 with the errors on log axes (the book's is linear).
+    #[serde(default)]
+    pub log_errors: bool,
 }
 
 /// A whole experiment.
@@ -205,8 +208,8 @@ pub struct ExperimentConfig {
 }
 
 impl ExperimentConfig {
-    /// The chapter-12 experiment of the seed (section 12.6) in the design brief's world: a
-    /// 4x7x2 super-lattice of 3x3 sub-lattices, the seed's schedule, 10,000 steps, tests of
+    /// The chapter-12 experiment of the book (section 12.6) in the default world: a
+    /// 4x7x2 super-lattice of 3x3 sub-lattices, the book's schedule, 10,000 steps, tests of
     /// 1000 cylinders every 100 steps. `configs/chapter12.ron` holds the same numbers.
     #[must_use]
     pub fn chapter12() -> Self {
@@ -254,7 +257,7 @@ impl ExperimentConfig {
                 report_corrections: Vec::new(),
                 correction_gain: CorrectionGain::Unit,
             },
-            figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0] },
+            figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0], log_errors: false },
             grasp: None,
             schedule_steps: None,
             changes: Vec::new(),

@@ -136,9 +136,10 @@ pub enum Event<'a> {
     Evaluated(&'a Evaluation),
     /// A checkpoint, offered every [`RunOptions::checkpoint_every`] steps.
     Checkpoint(&'a Checkpoint),
-    /// Training is done and a later phase (named) begins. Answering [`Control::Stop`] stops
-    /// the run with the checkpoint at the end of training.
-    Phase(&'a str),
+    /// Training is done and a later phase is under way: its name, the units of work done and
+    /// the units in all (grasps, or the direct approach's training steps), asked before each.
+    /// Answering [`Control::Stop`] stops the run with the checkpoint at the end of training.
+    Phase(&'a str, usize, usize),
 }
 
 /// The observer's answer: go on, or stop at a checkpoint.
@@ -293,7 +294,11 @@ fn drive<'a>(
                               network: Evaluation,
                               observer: &mut dyn FnMut(Event<'_>) -> Control| {
                     let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
-                    let mut stop = || observer(Event::Phase("grasp tests")) == Control::Stop;
+                    let mut done = 0;
+                    let mut stop = || {
+                        done += 1;
+                        observer(Event::Phase("grasp tests", done - 1, tests.len())) == Control::Stop
+                    };
                     let (stats, outcomes) = grasp_stats_until(
                         learner, slid, &centre, world, strategy, approach, &tests, &mut rng, &mut stop,
                     )?;
@@ -320,7 +325,7 @@ fn drive<'a>(
                 };
                 report.grasps.push(slid_out);
                 if strategy.config().compare_direct {
-                    if observer(Event::Phase("the direct approach's training and grasp tests"))
+                    if observer(Event::Phase("the direct approach's training", 0, config.steps))
                         == Control::Stop
                     {
                         return Ok(Outcome::Stopped(Box::new(end.sealed())));
@@ -339,7 +344,7 @@ fn drive<'a>(
                     // the phase goes on.
                     let phase = "the direct approach's training";
                     let mut ask = |e: Event<'_>| match e {
-                        Event::Step(..) => observer(Event::Phase(phase)),
+                        Event::Step(step, steps) => observer(Event::Phase(phase, step, steps)),
                         _ => Control::Continue,
                     };
                     let done = train(&direct, Start::Fresh, None, &mut ask, &mut |l, w, c, rng| {

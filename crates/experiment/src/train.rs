@@ -38,7 +38,7 @@ pub(crate) enum Trained<const IN: usize, const OUT: usize> {
 
 /// Where a training loop starts.
 pub(crate) enum Start {
-    /// From the initial state the seed draws.
+    /// From the initial state the book draws.
     Fresh,
     /// From a checkpoint of the same run.
     Checkpoint(Box<Checkpoint>),

@@ -12,13 +12,13 @@ pub struct GraspConfig {
     /// Posture every grasp starts from (the arm raised above the workspace).
     pub rest_posture: Vec<f64>,
     /// Approach move `n` (from 1) has step size `gain_base + gain_step n`, capped at
-    /// `gain_max`; the seed's 0.3 + 0.2 n.
+    /// `gain_max`; the book's 0.3 + 0.2 n.
     pub gain_base: f64,
     /// See `gain_base`.
     pub gain_step: f64,
     /// See `gain_base`.
     pub gain_max: f64,
-    /// Most approach moves (the seed makes 3).
+    /// Most approach moves (the book makes 3).
     pub max_moves: usize,
     /// The approach stops early once `|u~ - v~'|` (target signal against the gripper centre's)
     /// falls below this; 0 never stops early.
@@ -32,7 +32,7 @@ pub struct GraspConfig {
     /// direct approach with it (gross move plus plain corrections) for comparison.
     pub compare_direct: bool,
     /// Approach along the gripper axis as the cameras see it ("line servo") instead of the
-    /// moves with step sizes `gamma_n`; absent: the seed's approach.
+    /// moves with step sizes `gamma_n`; absent: the book's approach.
     #[serde(default)]
     pub line_servo: Option<LineServo>,
     /// How the arm travels from rest to the pre-grasp posture.
@@ -65,7 +65,7 @@ impl Default for LineServo {
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Transit {
-    /// A straight line in joint space (the seed does not plan it).
+    /// A straight line in joint space (the book does not plan it).
     #[default]
     Straight,
     /// Planned: first to the gross-move posture of a virtual target whose image `y` is raised

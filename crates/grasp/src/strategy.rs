@@ -17,7 +17,7 @@ use crate::{Cylinder, GraspStrategy, GripperPlant, PostureError, Transit, TrialE
 /// How the gripper closes in after the gross move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum Approach {
-    /// The seed's strategy: a network trained on the slid-out point puts it on the cylinder;
+    /// The book's strategy: a network trained on the slid-out point puts it on the cylinder;
     /// approach moves with step sizes `gamma_n` steer the gripper centre in.
     SlidOut,
     /// For comparison: a network trained on the gripper centre puts it on the cylinder
@@ -196,7 +196,7 @@ pub struct GraspStats {
     pub trials: usize,
     /// Cylinders not seen, left out.
     pub unseen: usize,
-    /// Share of successful grasps (from the pre-grasp posture on; the seed's measure).
+    /// Share of successful grasps (from the pre-grasp posture on; the book's measure).
     pub success_rate: f64,
     /// Share of grasps successful end to end: also the transit from rest free of collision.
     pub end_to_end_success_rate: f64,

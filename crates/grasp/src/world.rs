@@ -20,7 +20,7 @@ pub struct Workspace {
 }
 
 impl Default for Workspace {
-    /// The design brief's workspace: x in [0.3, 0.7], y in [-0.35, 0.35], z in [0, 0.2].
+    /// The default workspace: x in [0.3, 0.7], y in [-0.35, 0.35], z in [0, 0.2].
     fn default() -> Self {
         Self { min: Point3::new(0.3, -0.35, 0.0), max: Point3::new(0.7, 0.35, 0.2) }
     }
@@ -113,7 +113,7 @@ pub struct WorldConfig {
 }
 
 impl Default for WorldConfig {
-    /// The design brief's world.
+    /// The default world.
     fn default() -> Self {
         Self {
             links: LinkGeometry::default(),

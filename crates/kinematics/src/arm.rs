@@ -71,7 +71,7 @@ pub struct Arm {
 }
 
 impl Default for Arm {
-    /// The design brief's arm.
+    /// The default arm.
     fn default() -> Self {
         Self { links: LinkGeometry::default(), gripper: GripperGeometry::default() }
     }

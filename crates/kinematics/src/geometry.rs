@@ -1,4 +1,4 @@
-//! The arm's dimensions: every length and offset is a field, with the design brief's values as
+//! The arm's dimensions: every length and offset is a field, with the default values as
 //! the default.
 
 use nalgebra::Point3;

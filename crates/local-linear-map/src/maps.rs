@@ -153,7 +153,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         self.phi[leaf] + self.a[leaf] * (target - prototype)
     }
 
-    /// The corrective move (12.9), `dphi = gain A (target - observed)`; the seed's (12.9) has
+    /// The corrective move (12.9), `dphi = gain A (target - observed)`; the book's (12.9) has
     /// `gain = 1`, the grasp strategy's (12.12) `gain = gamma`. Repeatable any number of times.
     #[must_use]
     pub fn correction(

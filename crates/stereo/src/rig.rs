@@ -36,14 +36,14 @@ pub struct StereoRig {
 }
 
 impl Default for StereoRig {
-    /// The design brief's rig, [`StereoRig::default_specs`].
+    /// The default rig, [`StereoRig::default_specs`].
     fn default() -> Self {
         Self::from_specs(&Self::default_specs()).expect("the default cameras are valid")
     }
 }
 
 impl StereoRig {
-    /// The design brief's two cameras: both look at `(0.5, 0, 0.1)` with up `+z` and `f = 4`,
+    /// The default two cameras: both look at `(0.5, 0, 0.1)` with up `+z` and `f = 4`,
     /// without noise or pixel grid; camera 1 at `(0.5, -1.4, 0.7)` (to the side), camera 2 at
     /// `(-0.5, 0.3, 1.0)` (behind and above the shoulder).
     #[must_use]

@@ -62,19 +62,25 @@ pub(super) fn strobe(
             x: (cx - half, cx + half),
             y: (cy - half, cy + half),
         };
-        // Pixels per world metre near the scene (for stroke widths in the camera views, a rough
-        // scale from the cylinder's image length).
+        // Pixels per world metre near the scene (for stroke widths in the camera views): the
+        // longest image of a segment of the cylinder's length along the world's three axes at
+        // its centre, so that the scale holds whichever way the cylinder points (seen end-on,
+        // its own image has no length; drawn with round caps, it is then a disc).
         let px_per_m = match view {
             0 => cell / (2.0 * half),
             _ => {
-                let (a, b) = (project(view, &cyl.segment.start), project(view, &cyl.segment.end));
-                match (a, b) {
-                    (Some(a), Some(b)) => {
-                        ((a.0 - b.0).hypot(a.1 - b.1) / world.cylinder().length).max(1e-9) * cell
-                            / (2.0 * half)
-                    }
-                    _ => cell / (2.0 * half),
-                }
+                let (c, l) = (
+                    cyl.segment.start + 0.5 * (cyl.segment.end - cyl.segment.start),
+                    world.cylinder().length,
+                );
+                let longest = [nalgebra::Vector3::x(), nalgebra::Vector3::y(), nalgebra::Vector3::z()]
+                    .iter()
+                    .filter_map(|e| {
+                        let (a, b) = (project(view, &(c - 0.5 * l * e))?, project(view, &(c + 0.5 * l * e))?);
+                        Some((a.0 - b.0).hypot(a.1 - b.1))
+                    })
+                    .fold(0.0, f64::max);
+                (longest / l).max(1e-9) * cell / (2.0 * half)
             }
         };
         let seg = |svg: &mut Svg, s: &kinematics::Segment, colour: &str, width: f64| {

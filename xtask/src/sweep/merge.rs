@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 use super::{Merge, RunResult, SweepFile, cells};
 use crate::Failure;
 use crate::files::write_atomic;
+use crate::report::Spread;
+use crate::svg::to_png;
 
 impl Merge {
     pub fn run(&self) -> Result<(), Failure> {
@@ -79,15 +81,13 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         let mut stats = BTreeMap::new();
         for n in &names {
             let v: Vec<f64> = mine.iter().filter_map(|r| r.figures.get(n).copied()).collect();
-            let k = v.len() as f64;
-            let mean = v.iter().sum::<f64>() / k;
-            let sd = if v.len() > 1 {
-                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
-            } else {
-                0.0
-            };
-            let (min, max) =
-                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            let Spread { mean, sd, min, max, .. } = Spread::of(&v).unwrap_or(Spread {
+                n: 0,
+                mean: f64::NAN,
+                sd: f64::NAN,
+                min: f64::NAN,
+                max: f64::NAN,
+            });
             let _ = write!(csv, ",{mean},{sd},{min},{max}");
             stats.insert(n.clone(), serde_json::json!({ "mean": mean, "sd": sd, "min": min, "max": max }));
         }
@@ -96,6 +96,12 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     }
     std::fs::create_dir_all(out).map_err(|e| Failure::Other(format!("{}: {e}", out.display())))?;
     write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
+    let table = crate::report::Table::parse(&csv, &out.join("sweep.csv"))?;
+    if let Some(svg) = crate::report::sweep_figure(&table, &sweep.config.display().to_string()) {
+        write_atomic(&out.join("sweep.svg"), svg.as_bytes())?;
+        let png = to_png(&svg, 1.5).map_err(|e| Failure::Other(format!("sweep.png: {e}")))?;
+        write_atomic(&out.join("sweep.png"), &png)?;
+    }
     let json = serde_json::json!({ "sweep": sweep, "cells": json_cells });
     let text = serde_json::to_string_pretty(&json).map_err(|e| Failure::Other(e.to_string()))?;
     write_atomic(&out.join("sweep-summary.json"), text.as_bytes())

@@ -33,6 +33,19 @@ fn a_run_stopped_and_resumed_writes_the_same_metrics() {
         serde_json::from_slice(&std::fs::read(Path::new(dir).join("summary.json")).unwrap()).unwrap()
     };
     assert_eq!(summary(&whole)["final"], summary(&parts)["final"]);
+    // The wall time covers both parts: the one before the stop is carried by the checkpoint.
+    let (total, earlier) = (
+        summary(&parts)["wall_time_s"].as_f64().unwrap(),
+        summary(&parts)["wall_time_earlier_parts_s"].as_f64().unwrap(),
+    );
+    assert!(earlier > 0.0 && total > earlier, "wall time {total} s, of which earlier {earlier} s");
+    assert_eq!(summary(&whole)["wall_time_earlier_parts_s"].as_f64(), Some(0.0));
+    // A finished run has nothing to resume: said, exit 0, nothing changed.
+    let before = read(&parts);
+    let o = xtask(&["resume", &parts]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("the run is finished"));
+    assert_eq!(read(&parts), before);
 }
 
 #[test]
@@ -83,7 +96,7 @@ fn interrupted_run_resumes(signal: nix::sys::signal::Signal, code: i32) {
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
     let step = cp["learner"]["step"].as_u64().unwrap();
     assert!(step > 20_000 && step < 400_000, "stopped at step {step}");
-    assert_eq!(cp["format_version"], 3);
+    assert_eq!(cp["format_version"], 4);
     assert_eq!(cp["options"]["checkpoint_every"], 20000, "the run's options are kept");
     let o = xtask(&["resume", &out, "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -119,9 +132,9 @@ fn a_damaged_checkpoint_is_refused() {
         ("\"step\":20}", "\"step\":19}", "edited or damaged"),
         ("\"seed\":1,", "\"seed\":2,", "edited or damaged"),
         (
-            "\"format_version\":3",
+            "\"format_version\":4",
             "\"format_version\":7",
-            "format_version: 7 is not the supported checkpoint version 3",
+            "format_version: 7 is not the supported checkpoint version 4",
         ),
         ("\"word_pos\":[", "\"word_pos\":[1", "edited or damaged"),
     ];

@@ -2,6 +2,7 @@
 
 mod hostile;
 mod interrupts;
+mod report;
 mod runs;
 
 use std::path::PathBuf;

@@ -40,6 +40,20 @@ fn an_existing_results_folder_is_not_overwritten() {
     let o =
         xtask(&["run", "configs/chapter12.ron", "--steps", "10", "--out", &out, "--no-figures", "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // The same experiment and seed again replace their own results, without --force.
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "20", "--out", &out, "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let metrics = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
+    assert!(metrics.lines().last().unwrap().starts_with("20,"), "{metrics}");
+    // Another seed's run, or a file no run writes, keeps the folder as it is.
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "10", "--seed", "2", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds the results of chapter12 seed 1"), "{}", stderr(&o));
+    std::fs::write(Path::new(&out).join("notes.txt"), "mine").unwrap();
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "10", "--out", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds notes.txt, which no run writes"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap(), metrics);
 }
 
 /// The corpus of malformed experiment files in `tests/data/invalid-configs/`: each file's first
@@ -234,6 +248,15 @@ fn a_sweep_run_whole_equals_its_shards_merged() {
     let o = xtask(&["merge", &a, &b, "--out", &merged]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(Path::new(&merged).join("sweep.csv")).unwrap(), csv);
+    // Its figure, and the report of the merged sweep with its table and figure.
+    let svg = std::fs::read_to_string(Path::new(&merged).join("sweep.svg")).unwrap();
+    assert!(svg.contains("cell 1: world.cameras[0].noise_sigma"), "{svg}");
+    assert!(Path::new(&merged).join("sweep.png").is_file());
+    let page = tmp.path("sweep.html");
+    let o = xtask(&["report", &merged, "--out", &page]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("<h2>Sweep: ") && html.contains("position_pct_of_workspace_mean"));
     // One shard alone is not the sweep.
     let o = xtask(&["merge", &a, "--out", &tmp.path("half")]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

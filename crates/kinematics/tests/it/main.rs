@@ -8,7 +8,7 @@ mod wrist_arm;
 use nalgebra::{Point3, Vector3};
 use proptest::prelude::*;
 
-/// A point of the design brief's workspace.
+/// A point of the default workspace.
 pub fn workspace_point() -> impl Strategy<Value = Point3<f64>> {
     (0.3..=0.7f64, -0.35..=0.35f64, 0.0..=0.2f64).prop_map(|(x, y, z)| Point3::new(x, y, z))
 }

@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""The README and docs as a new user meets them.
+
+1. Every relative link and every file named in backticks of every Markdown page of the
+   repository exists (paths under results/ are made by the commands, and are left out).
+2. Every command of the README's and docs/*.md's `sh` blocks runs, in the order given (README
+   first, then the docs in alphabetical order), in a fresh clone of the repository, and exits
+   with 0. The README's test command is left to CI itself (it runs it). A command whose
+   comment says "Ctrl-C" is stopped by SIGINT after a few seconds and must exit 130.
+
+    python3 tests/docs/run_commands.py [--links-only] [--keep DIR]
+
+Run from the repository's root; the clone shares its target folder, so nothing is built twice.
+"""
+
+import argparse
+import os
+import pathlib
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SKIPPED = {"cargo test --workspace"}
+MADE_BY_COMMANDS = ("results/", "runs/", "arm.urdf", "report.html", "target/")
+
+
+def pages():
+    found = [ROOT / "README.md"]
+    for p in sorted(ROOT.rglob("*.md")):
+        parts = p.relative_to(ROOT).parts
+        if p != ROOT / "README.md" and not {"target", "fuzz", ".git"} & set(parts) and "node_modules" not in parts:
+            found.append(p)
+    return found
+
+
+def check_links():
+    problems = []
+    for page in pages():
+        text = page.read_text()
+        for m in re.finditer(r"\]\(([^)#\s]+)(#[^)]*)?\)", text):
+            target = m.group(1)
+            if re.match(r"[a-z]+:", target):
+                continue
+            if not (page.parent / target).exists():
+                problems.append(f"{page.relative_to(ROOT)}: link to {target}: no such file")
+        for m in re.finditer(r"`([A-Za-z0-9_./-]+\.(?:rs|ron|md|toml|py|sh|sbatch|html|csv|json|txt))`", text):
+            name = m.group(1)
+            if name.startswith(MADE_BY_COMMANDS) or "/" not in name:
+                continue
+            # docs/ARCHITECTURE.md names a crate's files from the crate's folder (`src/run.rs`).
+            in_a_crate = name.startswith(("src/", "tests/", "benches/", "examples/")) and any(
+                (c / name).exists() for c in [ROOT / "xtask", *(ROOT / "crates").iterdir()])
+            if not ((ROOT / name).exists() or (page.parent / name).exists() or in_a_crate):
+                problems.append(f"{page.relative_to(ROOT)}: names {name}: no such file")
+    return problems
+
+
+def commands():
+    """(page, command, comment) of every sh block, README first."""
+    order = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
+    out = []
+    for page in order:
+        for block in re.findall(r"```sh\n(.*?)```", page.read_text(), re.S):
+            for line in block.splitlines():
+                command, _, comment = line.partition("#")
+                command = command.strip()
+                if command:
+                    out.append((page.relative_to(ROOT), command, comment.strip()))
+    return out
+
+
+def run_all(clone):
+    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target"))
+    failures = []
+    for page, command, comment in commands():
+        if command in SKIPPED:
+            print(f"[{page}] skipped (CI runs it): {command}", flush=True)
+            continue
+        start = time.monotonic()
+        interrupt = "ctrl-c" in comment.lower()
+        proc = subprocess.Popen(shlex.split(command), cwd=clone, env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+        if interrupt:
+            time.sleep(8)
+            os.killpg(proc.pid, signal.SIGINT)
+        output, _ = proc.communicate()
+        took = time.monotonic() - start
+        # cargo passes the xtask's exit code on; an interrupted run must say 130.
+        expected = 130 if interrupt else 0
+        status = "ok" if proc.returncode == expected else f"FAILED (exit {proc.returncode}, expected {expected})"
+        print(f"[{page}] {status} in {took:.1f} s: {command}", flush=True)
+        if proc.returncode != expected:
+            failures.append(f"{page}: {command}: exit {proc.returncode}\n{output[-3000:]}")
+    return failures
+
+
+def main():
+    parser = argparse.ArgumentParser(description="Runs the docs' commands in a fresh clone.")
+    parser.add_argument("--links-only", action="store_true")
+    parser.add_argument("--keep", type=pathlib.Path, help="clone into this folder and keep it")
+    args = parser.parse_args()
+    problems = check_links()
+    for p in problems:
+        print(f"problem: {p}")
+    if args.links_only:
+        sys.exit(1 if problems else 0)
+    with tempfile.TemporaryDirectory() as tmp:
+        clone = args.keep or pathlib.Path(tmp) / "clone"
+        subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
+        failures = run_all(clone)
+    for f in failures:
+        print(f"failure: {f}")
+    if problems or failures:
+        sys.exit(1)
+    print("every link and named file exists; every command ran")
+
+
+if __name__ == "__main__":
+    main()
