@@ -302,7 +302,7 @@ impl Common {
             }
             Outcome::Finished(report) => {
                 claim.keep();
-                write_atomic(&out.join("metrics.csv"), crate::outputs::metrics_csv(&report).as_bytes())?;
+                write_atomic(&out.join("metrics.csv"), experiment::metrics_csv(&report).as_bytes())?;
                 write_atomic(
                     &out.join("summary.json"),
                     crate::outputs::summary_json(config, &report, wall, options.threads)?.as_bytes(),
@@ -380,5 +380,5 @@ fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Resul
         special_end: None,
         restarts: Vec::new(),
     };
-    write_atomic(&out.join("metrics.csv"), crate::outputs::metrics_csv(&partial).as_bytes())
+    write_atomic(&out.join("metrics.csv"), experiment::metrics_csv(&partial).as_bytes())
 }

@@ -1,66 +1,9 @@
-//! The files a finished run writes besides the learner and the figures: `metrics.csv` (one row
-//! per test) and `summary.json` (the final test, the special-end rule, the budget, the grasp
-//! statistics, the config).
-
-use std::fmt::Write as _;
+//! `summary.json` as the command line writes it: the experiment crate's summary and the keys of
+//! the process (wall time, threads).
 
 use experiment::{ExperimentConfig, RunReport};
 
 use crate::Failure;
-
-/// One row per test: step, errors, per-level quantisation errors.
-pub(crate) fn metrics_csv(report: &RunReport) -> String {
-    let depth = report.evaluations.first().map_or(0, |e| e.quantisation.len());
-    let mut s =
-        String::from("step,position_m,position_pct,orientation_deg,gross_position_m,gross_orientation_deg");
-    for k in 0..depth {
-        let _ = write!(s, ",quantisation_level{k}");
-    }
-    s.push_str(",failed");
-    let changes = report.evaluations.iter().any(|e| e.world != 0);
-    if changes {
-        s.push_str(",world");
-    }
-    let reported: Vec<usize> = report
-        .evaluations
-        .first()
-        .map_or(Vec::new(), |e| e.by_corrections.iter().map(|c| c.corrections).collect());
-    for k in &reported {
-        let _ = write!(s, ",position_pct_k{k},orientation_deg_k{k},median_position_pct_k{k}");
-    }
-    s.push('\n');
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
-    for e in &report.evaluations {
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{}",
-            e.step,
-            e.position_m,
-            e.position_pct,
-            opt(e.orientation_deg),
-            e.gross_position_m,
-            opt(e.gross_orientation_deg)
-        );
-        for q in &e.quantisation {
-            let _ = write!(s, ",{q}");
-        }
-        let _ = write!(s, ",{}", e.failed);
-        if changes {
-            let _ = write!(s, ",{}", e.world);
-        }
-        for c in &e.by_corrections {
-            let _ = write!(
-                s,
-                ",{},{},{}",
-                c.position_pct_of_workspace,
-                opt(c.orientation_deg),
-                c.median_position_pct
-            );
-        }
-        s.push('\n');
-    }
-    s
-}
 
 /// The wall time of a run: this process's part and the parts before it (a resumed run).
 #[derive(Clone, Copy, Debug)]
@@ -84,50 +27,9 @@ pub(crate) fn summary_json(
     wall: WallTime,
     threads: usize,
 ) -> Result<String, Failure> {
-    let last = report.last();
-    let value = serde_json::json!({
-        "name": config.name,
-        "seed": config.seed,
-        "steps": config.steps,
-        "final": {
-            "step": last.step,
-            "position_m": last.position_m,
-            "position_pct_of_workspace": last.position_pct,
-            "orientation_deg": last.orientation_deg,
-            "gross_position_m": last.gross_position_m,
-            "gross_orientation_deg": last.gross_orientation_deg,
-            "quantisation": last.quantisation,
-            "failed_tests": last.failed,
-            "by_corrections": last.by_corrections,
-        },
-        "special_end": report.special_end.as_deref().map(|e| serde_json::json!({
-            "rule": match e.rule { grasp::EndRule::Book => "book", grasp::EndRule::Score(_) => "learned" },
-            "calibration_moves": e.calibration.map(|c| c.moves),
-            "calibration_unseen": e.calibration.map(|c| c.unseen),
-            "agreement_with_branch": e.agreement_with_branch,
-            "book_agreement_with_branch": e.book_agreement_with_branch,
-            "axes": experiment::AGREEMENT_AXES,
-            "weights": match e.rule { grasp::EndRule::Book => None, grasp::EndRule::Score(s) => Some(s.weights().to_vec()) },
-        })),
-        "budget": serde_json::json!({
-            "training_trials": config.steps,
-            "calibration_moves": report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves),
-        }),
-        "skipped_training_cylinders": report.skipped_steps,
-        "adaptation": experiment::adaptation(&report.evaluations, &config.changes),
-        "schedule_restarts": report.restarts,
-        "grasps": report.grasps.iter().map(|g| serde_json::json!({
-            "stats": g.stats,
-            "network_final_test": {
-                "position_m": g.network.position_m,
-                "position_pct_of_workspace": g.network.position_pct,
-                "orientation_deg": g.network.orientation_deg,
-            },
-        })).collect::<Vec<_>>(),
-        "wall_time_s": wall.total(),
-        "wall_time_earlier_parts_s": wall.earlier,
-        "threads": threads,
-        "config": config,
-    });
+    let mut value = experiment::summary(config, report);
+    value["wall_time_s"] = wall.total().into();
+    value["wall_time_earlier_parts_s"] = wall.earlier.into();
+    value["threads"] = threads.into();
     serde_json::to_string_pretty(&value).map_err(|e| Failure::Other(format!("summary.json: {e}")))
 }

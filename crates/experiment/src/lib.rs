@@ -11,6 +11,7 @@ mod load;
 mod run;
 mod saved;
 mod special_end;
+mod summary;
 mod train;
 
 pub use changes::{Adaptation, Change, Link, RECOVERY_FACTOR, WorldChange, adaptation};
@@ -29,4 +30,5 @@ pub use run::{
 };
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
 pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};
+pub use summary::{metrics_csv, summary};
 pub use train::MAX_UNSEEN_IN_A_ROW;
