@@ -1,175 +1,17 @@
-//! `Controller`: local linear maps on a nested map (`local_linear_map::Learner`), learning a plant
-//! that lives in Python: the caller's `effector(joints) -> signal` function, with targets given
-//! as signals. The learner's dimensions are types in Rust; here they are chosen at run time from
-//! the list in [`dimensions!`].
+//! `Controller`: local linear maps on a nested map, learning a plant that lives in Python, with
+//! save and load that resume exactly. The learner itself is in `learner.rs`.
 
-use local_linear_map::nalgebra::SVector;
-use local_linear_map::{ControllerConfig, ControllerParams, Learner, LearnerState, Plant, TrialError};
+use local_linear_map::{ControllerParams, LearnerState};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
+use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use rand::{Rng, RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use experiment::RngState;
 
+use crate::learner::{Dyn, build_any, controller_dimensions};
 use crate::{floats, guarded, parse};
-
-/// The (signal dimension, joints) pairs a controller may have, each one compiled.
-macro_rules! dimensions {
-    ($apply:ident) => {
-        $apply!((1, 1), (2, 1), (1, 2), (2, 2), (2, 3), (3, 2), (3, 3), (3, 4), (4, 2), (4, 3), (4, 4), (4, 5),
-            (5, 5), (6, 3), (6, 4), (6, 6), (8, 5), (8, 6))
-    };
-}
-
-/// The caller's effector: joint angles in, the effector's signal out.
-type Effector<'a> = &'a dyn Fn(&[f64]) -> PyResult<Vec<f64>>;
-
-/// A plant whose targets are signals already and whose effector is sensed by Python code.
-struct PythonPlant<'a> {
-    effector: Effector<'a>,
-}
-
-impl<const IN: usize, const OUT: usize> Plant<IN, OUT> for PythonPlant<'_> {
-    type Target = SVector<f64, IN>;
-    type Error = PyErr;
-
-    fn target_signal<R: Rng + ?Sized>(&self, t: &Self::Target, _: &mut R) -> PyResult<SVector<f64, IN>> {
-        Ok(*t)
-    }
-
-    fn effector_signal<R: Rng + ?Sized>(&self, joints: &SVector<f64, OUT>, _: &mut R) -> PyResult<SVector<f64, IN>> {
-        let v = (self.effector)(joints.as_slice())?;
-        if v.len() != IN {
-            return Err(PyValueError::new_err(format!("effector returned {} values, the signal has {IN}", v.len())));
-        }
-        Ok(SVector::from_column_slice(&v))
-    }
-}
-
-/// A trial error as a Python exception: the plant's own exception passes through.
-fn trial_error(e: TrialError<PyErr>) -> PyErr {
-    match e {
-        TrialError::TargetUnseen(e) | TrialError::EffectorUnseen(e) => e,
-        TrialError::NotFinite => PyValueError::new_err("a signal or output is not finite"),
-    }
-}
-
-/// What a controller does, whatever its dimensions; vectors as slices checked to fit.
-trait Dyn: Send {
-    fn inputs(&self) -> usize;
-    fn joints(&self) -> usize;
-    fn step(&self) -> usize;
-    fn leaves(&self) -> usize;
-    fn train_step(&mut self, target: &[f64], effector: Effector<'_>, rng: &mut ChaCha8Rng) -> PyResult<usize>;
-    fn gross(&self, target: &[f64]) -> (usize, Vec<f64>);
-    fn correction(&self, leaf: usize, target: &[f64], observed: &[f64], gain: f64) -> PyResult<Vec<f64>>;
-    fn trial(
-        &self,
-        target: &[f64],
-        effector: Effector<'_>,
-        corrections: usize,
-        rng: &mut ChaCha8Rng,
-    ) -> PyResult<(usize, Vec<f64>, Vec<f64>)>;
-    fn state(&self) -> LearnerState;
-}
-
-impl<const IN: usize, const OUT: usize> Dyn for Learner<IN, OUT> {
-    fn inputs(&self) -> usize {
-        IN
-    }
-    fn joints(&self) -> usize {
-        OUT
-    }
-    fn step(&self) -> usize {
-        Learner::step(self)
-    }
-    fn leaves(&self) -> usize {
-        self.som().leaf_count()
-    }
-    fn train_step(&mut self, target: &[f64], effector: Effector<'_>, rng: &mut ChaCha8Rng) -> PyResult<usize> {
-        let plant = PythonPlant { effector };
-        Learner::train_step(self, &plant, &SVector::<f64, IN>::from_column_slice(target), rng).map_err(trial_error)
-    }
-    fn gross(&self, target: &[f64]) -> (usize, Vec<f64>) {
-        let (leaf, phi) = Learner::gross(self, &SVector::<f64, IN>::from_column_slice(target));
-        (leaf, phi.as_slice().to_vec())
-    }
-    fn correction(&self, leaf: usize, target: &[f64], observed: &[f64], gain: f64) -> PyResult<Vec<f64>> {
-        if leaf >= self.leaves() {
-            return Err(PyValueError::new_err(format!("leaf {leaf}: the map has {} leaves", self.leaves())));
-        }
-        let (u, v) = (SVector::<f64, IN>::from_column_slice(target), SVector::<f64, IN>::from_column_slice(observed));
-        Ok(self.maps().correction(leaf, &u, &v, gain).as_slice().to_vec())
-    }
-    fn trial(
-        &self,
-        target: &[f64],
-        effector: Effector<'_>,
-        corrections: usize,
-        rng: &mut ChaCha8Rng,
-    ) -> PyResult<(usize, Vec<f64>, Vec<f64>)> {
-        let plant = PythonPlant { effector };
-        let t = Learner::trial(self, &plant, &SVector::<f64, IN>::from_column_slice(target), corrections, rng)
-            .map_err(trial_error)?;
-        Ok((t.leaf, t.gross.as_slice().to_vec(), t.last.as_slice().to_vec()))
-    }
-    fn state(&self) -> LearnerState {
-        Learner::state(self)
-    }
-}
-
-/// A checked config of the given dimensions, and from it a new learner or one from a state.
-fn build<const IN: usize, const OUT: usize>(
-    params: ControllerParams,
-    samples: &[f64],
-    state: Option<LearnerState>,
-    rng: &mut ChaCha8Rng,
-) -> PyResult<Box<dyn Dyn>> {
-    let config: ControllerConfig<IN, OUT> = params.check().map_err(|e| PyValueError::new_err(format!("params: {e}")))?;
-    let learner = match state {
-        Some(state) => Learner::from_state(&config, state).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        None => {
-            let rows = samples.len() / IN;
-            let plant = PythonPlant { effector: &|_| Ok(Vec::new()) };
-            let draw = |rng: &mut ChaCha8Rng| {
-                SVector::<f64, IN>::from_column_slice(&samples[rng.random_range(0..rows) * IN..][..IN])
-            };
-            Learner::new(&config, &plant, draw, rng).map_err(|e| PyValueError::new_err(e.to_string()))?
-        }
-    };
-    Ok(Box::new(learner))
-}
-
-/// One of the compiled dimensions, or `None`.
-fn build_any(
-    inputs: usize,
-    joints: usize,
-    params: ControllerParams,
-    samples: &[f64],
-    state: Option<LearnerState>,
-    rng: &mut ChaCha8Rng,
-) -> Option<PyResult<Box<dyn Dyn>>> {
-    macro_rules! arms {
-        ($(($i:literal, $o:literal)),*) => {
-            match (inputs, joints) {
-                $(($i, $o) => Some(build::<$i, $o>(params, samples, state, rng)),)*
-                _ => None,
-            }
-        };
-    }
-    dimensions!(arms)
-}
-
-/// The (inputs, joints) pairs a `Controller` may have.
-#[pyfunction]
-pub fn controller_dimensions() -> Vec<(usize, usize)> {
-    macro_rules! list {
-        ($(($i:literal, $o:literal)),*) => { vec![$(($i, $o)),*] };
-    }
-    dimensions!(list)
-}
 
 /// What `save` writes.
 #[derive(Serialize, Deserialize)]
@@ -225,16 +67,21 @@ impl Controller {
         guarded(|| {
             let params: ControllerParams = parse(params, format, "params")?;
             let samples = floats(samples, rows, inputs, "samples")?;
-            if rows == 0 && params.network.levels.iter().any(|l| l.init == local_linear_map::LevelInit::Samples) {
-                return Err(PyValueError::new_err("samples: a level starts from samples, and none are given"));
+            if rows == 0
+                && params.network.levels.iter().any(|l| l.init == local_linear_map::LevelInit::Samples)
+            {
+                return Err(PyValueError::new_err(
+                    "samples: a level starts from samples, and none are given",
+                ));
             }
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let learner = build_any(inputs, joints, params.clone(), &samples, None, &mut rng).ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "({inputs} inputs, {joints} joints): not among the compiled dimensions {:?}",
-                    controller_dimensions()
-                ))
-            })??;
+            let learner =
+                build_any(inputs, joints, params.clone(), &samples, None, &mut rng).ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "({inputs} inputs, {joints} joints): not among the compiled dimensions {:?}",
+                        controller_dimensions()
+                    ))
+                })??;
             Ok(Self { learner, params, rng })
         })
     }
@@ -341,7 +188,8 @@ impl Controller {
     #[staticmethod]
     fn load(path: &str) -> PyResult<Self> {
         guarded(|| {
-            let text = std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
             let saved: Saved = parse(&text, "json", path)?;
             if saved.format_version != SAVED_VERSION {
                 return Err(PyValueError::new_err(format!(
@@ -350,10 +198,16 @@ impl Controller {
                 )));
             }
             let mut rng = saved.rng.restore();
-            let learner =
-                build_any(saved.inputs, saved.joints, saved.params.clone(), &[], Some(saved.learner), &mut rng)
-                    .ok_or_else(|| PyValueError::new_err(format!("{path}: dimensions not compiled")))?
-                    .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;
+            let learner = build_any(
+                saved.inputs,
+                saved.joints,
+                saved.params.clone(),
+                &[],
+                Some(saved.learner),
+                &mut rng,
+            )
+            .ok_or_else(|| PyValueError::new_err(format!("{path}: dimensions not compiled")))?
+            .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;
             Ok(Self { learner, params: saved.params, rng })
         })
     }

@@ -10,6 +10,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 mod controller;
+mod learner;
 mod run;
 mod som;
 
@@ -34,8 +35,10 @@ pub(crate) fn floats(bytes: &[u8], rows: usize, cols: usize, what: &str) -> PyRe
             bytes.len()
         )));
     }
-    let values: Vec<f64> =
-        bytes.chunks_exact(8).map(|c| f64::from_ne_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]])).collect();
+    let values: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_ne_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect();
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
         return Err(PyValueError::new_err(format!(
             "{what}: element ({}, {}) is {}, not finite",
@@ -70,6 +73,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<som::NestedSom>()?;
     m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(run::run_experiment, m)?)?;
-    m.add_function(wrap_pyfunction!(controller::controller_dimensions, m)?)?;
+    m.add_function(wrap_pyfunction!(learner::controller_dimensions, m)?)?;
     Ok(())
 }

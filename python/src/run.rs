@@ -15,7 +15,12 @@ use crate::guarded;
 /// them. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (path, seed = None, steps = None))]
-pub fn run_experiment(py: Python<'_>, path: &str, seed: Option<u64>, steps: Option<usize>) -> PyResult<(String, String)> {
+pub fn run_experiment(
+    py: Python<'_>,
+    path: &str,
+    seed: Option<u64>,
+    steps: Option<usize>,
+) -> PyResult<(String, String)> {
     let file = Path::new(path);
     let mut config = ExperimentConfig::read(file).map_err(|e| {
         if e.position.is_none() && e.field.is_none() {
@@ -50,7 +55,8 @@ pub fn run_experiment(py: Python<'_>, path: &str, seed: Option<u64>, steps: Opti
             summary["wall_time_s"] = start.elapsed().as_secs_f64().into();
             summary["wall_time_earlier_parts_s"] = 0.0.into();
             summary["threads"] = 1.into();
-            let text = serde_json::to_string_pretty(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            let text =
+                serde_json::to_string_pretty(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
             Ok((text, experiment::metrics_csv(&report)))
         })
     })

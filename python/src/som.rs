@@ -50,7 +50,8 @@ impl NestedSom {
     fn new(spec: &str, format: &str, seed: u64, cutoff: f64) -> PyResult<Self> {
         guarded(|| {
             let spec: nested_som::HierarchySpec = parse(spec, format, "spec")?;
-            let mut som = nested_som::NestedSom::new(&spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            let mut som =
+                nested_som::NestedSom::new(&spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
             som.set_cutoff(cutoff).map_err(|e| PyValueError::new_err(e.to_string()))?;
             let mut this = Self::from_som(som, seed);
             let d = this.som.input_dim();
@@ -158,11 +159,20 @@ impl NestedSom {
     }
 
     /// The winning leaf of every row, as native-endian int64 bytes. The GIL is released.
-    fn winners<'py>(&self, py: Python<'py>, data: &[u8], rows: usize, cols: usize) -> PyResult<Bound<'py, PyBytes>> {
+    fn winners<'py>(
+        &self,
+        py: Python<'py>,
+        data: &[u8],
+        rows: usize,
+        cols: usize,
+    ) -> PyResult<Bound<'py, PyBytes>> {
         let values = self.rows(data, rows, cols)?;
         let som = &self.som;
         let out: Vec<u8> = py.detach(|| {
-            values.chunks_exact(cols.max(1)).flat_map(|x| (som.winner(x).leaf() as i64).to_ne_bytes()).collect()
+            values
+                .chunks_exact(cols.max(1))
+                .flat_map(|x| (som.winner(x).leaf() as i64).to_ne_bytes())
+                .collect()
         });
         Ok(PyBytes::new(py, &out))
     }
@@ -173,7 +183,13 @@ impl NestedSom {
         let samples: Vec<Vec<f64>> = values.chunks_exact(cols.max(1)).map(<[f64]>::to_vec).collect();
         let som = &self.som;
         py.detach(|| {
-            guarded(|| Ok(som.quality(&samples).iter().map(|q| (q.quantisation_error, q.topographic_error)).collect()))
+            guarded(|| {
+                Ok(som
+                    .quality(&samples)
+                    .iter()
+                    .map(|q| (q.quantisation_error, q.topographic_error))
+                    .collect())
+            })
         })
     }
 
@@ -189,7 +205,8 @@ impl NestedSom {
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: &str, seed: u64) -> PyResult<Self> {
         guarded(|| {
-            let text = std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
             let saved: SavedNestedSom = parse(&text, "json", path)?;
             let som = nested_som::NestedSom::try_from(saved)
                 .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;
