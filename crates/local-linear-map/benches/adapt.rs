@@ -6,7 +6,7 @@
 
 use divan::counter::BytesCount;
 use divan::{Bencher, black_box};
-use local_linear_map::{Estimate, LocalLinearMaps};
+use local_linear_map::{Estimate, Kernel, LocalLinearMaps};
 use nalgebra::{SMatrix, SVector};
 use nested_som::NodeWeights;
 
@@ -25,6 +25,27 @@ fn adapt_dense(bencher: Bencher, leaves: usize) {
     let bytes = 2 * leaves * (5 + 40) * std::mem::size_of::<f64>();
     bencher.counter(BytesCount::new(bytes)).bench_local(|| {
         maps.adapt(black_box(&estimate), &outputs, 0.5);
+    });
+    black_box(maps.phi(0));
+}
+
+/// The same update with each kernel the CPU has, from L1 (56 leaves) and L2 (504, 2000): a
+/// kernel twice as wide that is not faster per value means the update waits on memory, not on
+/// arithmetic.
+#[divan::bench(args = [56, 504, 2000], consts = [0, 1, 2])]
+fn kernel<const K: usize>(bencher: Bencher, leaves: usize) {
+    let kernel = Kernel::ALL[K];
+    let mut maps =
+        LocalLinearMaps::<8, 5>::new(leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
+    let estimate = Estimate { phi: SVector::repeat(0.5), a: Some(SMatrix::repeat(0.2)) };
+    let weights: Vec<f64> = (0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect();
+    let outputs = NodeWeights::dense(weights);
+    let bytes = 2 * leaves * (5 + 40) * std::mem::size_of::<f64>();
+    if !kernel.is_available() {
+        eprintln!("{}: not on this CPU (the portable kernel runs instead)", kernel.name());
+    }
+    bencher.counter(BytesCount::new(bytes)).bench_local(|| {
+        maps.adapt_with(kernel, black_box(&estimate), &outputs, 0.5);
     });
     black_box(maps.phi(0));
 }

@@ -3,6 +3,7 @@
 mod config;
 mod error;
 mod jacobian;
+mod kernel;
 mod learner;
 mod maps;
 mod plant;
@@ -11,6 +12,7 @@ mod state;
 pub use config::{ControllerConfig, ControllerParams, LevelInit, LevelParams, MAX_INITIAL, NetworkParams};
 pub use error::{ConfigError, InitError, TrialError};
 pub use jacobian::signal_jacobian;
+pub use kernel::Kernel;
 pub use learner::{CorrectionGain, INIT_DRAWS, Learner, Trial};
 pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError};
 pub use plant::Plant;

@@ -3,6 +3,8 @@
 
 use nalgebra::{SMatrix, SVector};
 use nested_som::NodeWeights;
+
+use crate::kernel::{Kernel, adapt_dense};
 use serde::{Deserialize, Serialize};
 
 /// One output vector and one Jacobian-like matrix per leaf of a map.
@@ -201,27 +203,36 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     /// # Panics
     /// If a leaf of `outputs` is out of range.
     pub fn adapt(&mut self, estimate: &Estimate<IN, OUT>, outputs: &NodeWeights, rate: f64) {
+        self.adapt_with(Kernel::active(), estimate, outputs, rate);
+    }
+
+    /// As [`LocalLinearMaps::adapt`], the dense update with `kernel` (the portable one if the
+    /// CPU lacks it): every kernel gives the same bits; for benchmarks and tests.
+    ///
+    /// # Panics
+    /// If a leaf of `outputs` is out of range.
+    pub fn adapt_with(
+        &mut self,
+        kernel: Kernel,
+        estimate: &Estimate<IN, OUT>,
+        outputs: &NodeWeights,
+        rate: f64,
+    ) {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
         let phi_star = &estimate.phi;
         if outputs.is_dense() {
             assert!(outputs.len() <= self.phi.len(), "more output weights than leaves");
-            let leaves = self.phi.iter_mut().zip(self.a.iter_mut()).zip(outputs.weights());
-            match &estimate.a {
-                Some(a_star) => {
-                    for ((phi, a), &h) in leaves {
-                        let c = rate * h;
-                        blend(phi.as_mut_slice(), phi_star.as_slice(), c);
-                        blend(a.as_mut_slice(), a_star.as_slice(), c);
-                    }
-                }
-                None => {
-                    for ((phi, _), &h) in leaves {
-                        blend(phi.as_mut_slice(), phi_star.as_slice(), rate * h);
-                    }
-                }
-            }
+            adapt_dense(
+                kernel,
+                &mut self.phi,
+                &mut self.a,
+                outputs.weights(),
+                phi_star,
+                estimate.a.as_ref(),
+                rate,
+            );
         } else {
             for (leaf, h) in outputs.iter() {
                 let c = rate * h;

@@ -1,0 +1,215 @@
+//! The exact output update's inner loop (12.11), `v += c (target - v)` over every leaf's
+//! outputs and matrix, compiled three times: for the default x86-64 target (SSE2, two values an
+//! instruction), with AVX2 (four) and with AVX-512 (eight), the one used chosen at run time from
+//! what the CPU has ([`Kernel::active`]; `VISUOMOTOR_KERNEL=portable|avx2|avx512` asks for one).
+//!
+//! Every kernel computes each value with the same three rounded operations in the same order
+//! (subtract, multiply, add; never a fused multiply-add, which Rust does not form by itself), so
+//! the results are **bit-identical** across kernels and so across machines; the tests run every
+//! kernel the CPU has against the portable one.
+//!
+//! Why this file allows `unsafe`: calling a function compiled for CPU features the caller was not
+//! compiled with is `unsafe` in Rust. Each such call here is preceded by the run-time check
+//! that the CPU has the feature, so it is sound whatever kernel a caller asks for.
+#![allow(unsafe_code)]
+
+use std::sync::OnceLock;
+
+use nalgebra::{SMatrix, SVector};
+
+/// A compiled variant of the output update.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kernel {
+    /// The default target's code (SSE2 on x86-64), on every CPU.
+    Portable,
+    /// 256-bit vectors (x86-64 with AVX2).
+    Avx2,
+    /// 512-bit vectors (x86-64 with AVX-512F).
+    Avx512,
+}
+
+impl Kernel {
+    /// Every kernel, fastest last.
+    pub const ALL: [Kernel; 3] = [Kernel::Portable, Kernel::Avx2, Kernel::Avx512];
+
+    /// Whether this CPU can run the kernel.
+    #[must_use]
+    pub fn is_available(self) -> bool {
+        match self {
+            Kernel::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The kernel's name, as `VISUOMOTOR_KERNEL` takes it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Portable => "portable",
+            Kernel::Avx2 => "avx2",
+            Kernel::Avx512 => "avx512",
+        }
+    }
+
+    /// The fastest kernel this CPU has, or the one `VISUOMOTOR_KERNEL` names if the CPU has it
+    /// (one it lacks falls back to the fastest it has); decided once per process.
+    #[must_use]
+    pub fn active() -> Kernel {
+        static ACTIVE: OnceLock<Kernel> = OnceLock::new();
+        *ACTIVE.get_or_init(|| {
+            let fastest =
+                Kernel::ALL.into_iter().rev().find(|k| k.is_available()).unwrap_or(Kernel::Portable);
+            std::env::var("VISUOMOTOR_KERNEL")
+                .ok()
+                .and_then(|name| Kernel::ALL.into_iter().find(|k| k.name() == name.trim()))
+                .filter(|k| k.is_available())
+                .unwrap_or(fastest)
+        })
+    }
+}
+
+/// `v += c (target - v)`, element by element.
+#[inline(always)]
+fn blend(v: &mut [f64], target: &[f64], c: f64) {
+    for (vi, ti) in v.iter_mut().zip(target) {
+        *vi += c * (ti - *vi);
+    }
+}
+
+/// The dense update: leaf `r` moves by `c = rate h_r` toward `phi_star` and, if given,
+/// `a_star`.
+#[inline(always)]
+fn dense<const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<f64, OUT>],
+    a: &mut [SMatrix<f64, OUT, IN>],
+    h: &[f64],
+    phi_star: &SVector<f64, OUT>,
+    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    rate: f64,
+) {
+    match a_star {
+        Some(a_star) => {
+            for ((phi, a), &h) in phi.iter_mut().zip(a.iter_mut()).zip(h) {
+                let c = rate * h;
+                blend(phi.as_mut_slice(), phi_star.as_slice(), c);
+                blend(a.as_mut_slice(), a_star.as_slice(), c);
+            }
+        }
+        None => {
+            for (phi, &h) in phi.iter_mut().zip(h) {
+                blend(phi.as_mut_slice(), phi_star.as_slice(), rate * h);
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn dense_avx2<const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<f64, OUT>],
+    a: &mut [SMatrix<f64, OUT, IN>],
+    h: &[f64],
+    phi_star: &SVector<f64, OUT>,
+    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    rate: f64,
+) {
+    dense(phi, a, h, phi_star, a_star, rate);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn dense_avx512<const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<f64, OUT>],
+    a: &mut [SMatrix<f64, OUT, IN>],
+    h: &[f64],
+    phi_star: &SVector<f64, OUT>,
+    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    rate: f64,
+) {
+    dense(phi, a, h, phi_star, a_star, rate);
+}
+
+/// The dense output update with `kernel` (the portable one if the CPU lacks it).
+pub(crate) fn adapt_dense<const IN: usize, const OUT: usize>(
+    kernel: Kernel,
+    phi: &mut [SVector<f64, OUT>],
+    a: &mut [SMatrix<f64, OUT, IN>],
+    h: &[f64],
+    phi_star: &SVector<f64, OUT>,
+    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    rate: f64,
+) {
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            unsafe { dense_avx512(phi, a, h, phi_star, a_star, rate) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
+            // SAFETY: the CPU has AVX2, checked just above.
+            unsafe { dense_avx2(phi, a, h, phi_star, a_star, rate) }
+        }
+        _ => dense(phi, a, h, phi_star, a_star, rate),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values of every magnitude and sign, and rates down to subnormal products.
+    fn maps(leaves: usize, seed: u64) -> (Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>, Vec<f64>) {
+        let mut s = seed;
+        let mut next = || {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+            (u - 0.5) * 10f64.powi(((s >> 3) % 13) as i32 - 6)
+        };
+        let phi = (0..leaves).map(|_| SVector::from_fn(|_, _| next())).collect();
+        let a = (0..leaves).map(|_| SMatrix::from_fn(|_, _| next())).collect();
+        let h = (0..leaves).map(|i| (-(i as f64) * 0.7).exp()).collect();
+        (phi, a, h)
+    }
+
+    #[test]
+    fn every_kernel_the_cpu_has_gives_the_portable_bits() {
+        for leaves in [0, 1, 3, 7, 56, 504] {
+            let (phi0, a0, h) = maps(leaves, leaves as u64);
+            let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
+            let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
+            for with_a in [true, false] {
+                let run = |k: Kernel| {
+                    let (mut phi, mut a) = (phi0.clone(), a0.clone());
+                    adapt_dense(k, &mut phi, &mut a, &h, &phi_star, with_a.then_some(&a_star), 0.37);
+                    (phi, a)
+                };
+                let want = run(Kernel::Portable);
+                for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
+                    let got = run(k);
+                    let bits = |v: &(Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>)| -> Vec<u64> {
+                        v.0.iter()
+                            .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                            .chain(v.1.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                            .collect()
+                    };
+                    assert_eq!(bits(&got), bits(&want), "{} at {leaves} leaves", k.name());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_portable_kernel_is_always_there_and_names_round_trip() {
+        assert!(Kernel::Portable.is_available());
+        assert!(Kernel::active().is_available());
+        for k in Kernel::ALL {
+            assert_eq!(Kernel::ALL.into_iter().find(|j| j.name() == k.name()), Some(k));
+        }
+    }
+}
