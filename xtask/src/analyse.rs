@@ -181,9 +181,9 @@ fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
     let has_orientation = experiment.config().task.has_orientation();
     let mut leaves = Vec::new();
     for (leaf, &(wins, pos, ori)) in per_leaf.iter().enumerate() {
-        let phi: SVector<f64, OUT> = *maps.phi(leaf);
+        let phi: SVector<f64, OUT> = maps.phi(leaf);
         let Ok(j) = signal_jacobian(plant, &phi, h, &mut rng) else { continue };
-        let a = to_faer(maps.matrix(leaf));
+        let a = to_faer(&maps.matrix(leaf));
         let jf = to_faer(&j);
         let aj = &a * &jf;
         let singular = |m: &Mat<f64>| m.singular_values().unwrap_or_default();

@@ -123,3 +123,20 @@ fn whole_chapter12_experiment(bencher: Bencher) {
     let experiment = config.check().unwrap();
     bencher.bench_local(|| black_box(run(&experiment, &mut |_| {}).unwrap().last().position_m));
 }
+
+/// The exact step with the outputs and matrices stored in f32 (`learner.precision: F32`).
+#[divan::bench(args = [0, 5000, 9999], sample_count = 100, sample_size = 10)]
+fn train_step_exact_f32(bencher: Bencher, at: usize) {
+    let mut config = ExperimentConfig::chapter12();
+    config.learner.precision = local_linear_map::Precision::F32;
+    step_bench(bencher, &config, at);
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn whole_chapter12_experiment_f32(bencher: Bencher) {
+    let mut config = ExperimentConfig::chapter12();
+    config.figures.snapshots.clear();
+    config.learner.precision = local_linear_map::Precision::F32;
+    let experiment = config.check().unwrap();
+    bencher.bench_local(|| black_box(run(&experiment, &mut |_| {}).unwrap().last().position_m));
+}

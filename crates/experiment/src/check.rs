@@ -100,6 +100,7 @@ impl ExperimentConfig {
             matrix_std: l.matrix_std,
             steps: self.schedule_steps.unwrap_or(self.steps),
             neighbour_targets: l.neighbour_targets,
+            precision: l.precision,
         }
     }
 

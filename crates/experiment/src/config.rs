@@ -7,7 +7,7 @@ use std::ops::Range;
 use grasp::{GraspConfig, SpecialEnd, WorldConfig};
 
 use crate::Change;
-use local_linear_map::{CorrectionGain, LevelInit, LevelParams, NeighbourTargets, NetworkParams};
+use local_linear_map::{CorrectionGain, LevelInit, LevelParams, NeighbourTargets, NetworkParams, Precision};
 use nested_som::Schedule;
 use serde::{Deserialize, Serialize};
 
@@ -97,6 +97,10 @@ pub struct LearnerConfig {
     /// rises (absent: the schedules stay at their final values).
     #[serde(default)]
     pub remedy: Option<Remedy>,
+    /// How the outputs and matrices are stored: `F64` (default) or `F32` (half the bytes the
+    /// exact update moves).
+    #[serde(default)]
+    pub precision: Precision,
 }
 
 /// A schedule restart triggered by a rise of the learner's own error signal: the position part
@@ -248,6 +252,7 @@ impl ExperimentConfig {
                 special_end: SpecialEnd::Book,
                 neighbour_targets: NeighbourTargets::Plain,
                 remedy: None,
+                precision: Precision::F64,
             },
             evaluation: EvaluationConfig {
                 every: 100,

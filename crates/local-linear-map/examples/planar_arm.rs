@@ -91,6 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         matrix_std: 0.1,
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
+        precision: local_linear_map::Precision::F64,
     };
     let config = params.check::<2, 2>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);

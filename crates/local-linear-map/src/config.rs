@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use nested_som::{HierarchySpec, LevelSpec, Schedule, SharedSlice};
 use serde::{Deserialize, Serialize};
 
-use crate::{ConfigError, LearningRule, NeighbourTargets};
+use crate::{ConfigError, LearningRule, NeighbourTargets, Precision};
 
 /// How a level's weights start.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,6 +107,9 @@ pub struct ControllerParams {
     /// The outputs' targets in (12.11); the book's by default.
     #[serde(default)]
     pub neighbour_targets: NeighbourTargets,
+    /// How the outputs and matrices are stored; f64 by default.
+    #[serde(default)]
+    pub precision: Precision,
 }
 
 /// A checked [`ControllerParams`] for signals of dimension `IN` and `OUT` joints. Made only by

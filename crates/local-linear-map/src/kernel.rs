@@ -13,9 +13,52 @@
 //! that the CPU has the feature, so it is sound whatever kernel a caller asks for.
 #![allow(unsafe_code)]
 
+use std::ops::{AddAssign, Mul, Sub};
 use std::sync::OnceLock;
 
 use nalgebra::{SMatrix, SVector};
+
+/// A stored value: f64, or f32 for [`crate::Precision::F32`].
+pub(crate) trait Value:
+    nalgebra::Scalar + Copy + PartialEq + Sub<Output = Self> + Mul<Output = Self> + AddAssign
+{
+    /// Zero.
+    const ZERO: Self;
+    /// The value nearest `v`.
+    fn from_f64(v: f64) -> Self;
+    /// An update's coefficient `rate h` in this precision. In f32 one below
+    /// [`F32_SMALLEST_COEFFICIENT`] is taken as zero: its change of a value is below that
+    /// value's f32 precision unless the value lies within 2^-36 of zero (relative to its
+    /// distance from the target), and it would make products below f32's smallest normal
+    /// number, whose arithmetic is many times slower on x86 (late in training most leaves'
+    /// coefficients are that small).
+    fn coefficient(c: f64) -> Self;
+}
+
+/// The smallest update coefficient applied in f32 storage, 2^-60.
+pub(crate) const F32_SMALLEST_COEFFICIENT: f64 = 8.673_617_379_884_035e-19;
+
+impl Value for f64 {
+    const ZERO: Self = 0.0;
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    fn coefficient(c: f64) -> Self {
+        c
+    }
+}
+
+impl Value for f32 {
+    const ZERO: Self = 0.0;
+    #[allow(clippy::cast_possible_truncation)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    #[allow(clippy::cast_possible_truncation)]
+    fn coefficient(c: f64) -> Self {
+        if c.abs() < F32_SMALLEST_COEFFICIENT { 0.0 } else { c as f32 }
+    }
+}
 
 /// A compiled variant of the output update.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -75,34 +118,34 @@ impl Kernel {
 
 /// `v += c (target - v)`, element by element.
 #[inline(always)]
-fn blend(v: &mut [f64], target: &[f64], c: f64) {
+pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
     for (vi, ti) in v.iter_mut().zip(target) {
-        *vi += c * (ti - *vi);
+        *vi += c * (*ti - *vi);
     }
 }
 
 /// The dense update: leaf `r` moves by `c = rate h_r` toward `phi_star` and, if given,
 /// `a_star`.
 #[inline(always)]
-fn dense<const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<f64, OUT>],
-    a: &mut [SMatrix<f64, OUT, IN>],
+fn dense<T: Value, const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
-    phi_star: &SVector<f64, OUT>,
-    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
     rate: f64,
 ) {
     match a_star {
         Some(a_star) => {
             for ((phi, a), &h) in phi.iter_mut().zip(a.iter_mut()).zip(h) {
-                let c = rate * h;
+                let c = T::coefficient(rate * h);
                 blend(phi.as_mut_slice(), phi_star.as_slice(), c);
                 blend(a.as_mut_slice(), a_star.as_slice(), c);
             }
         }
         None => {
             for (phi, &h) in phi.iter_mut().zip(h) {
-                blend(phi.as_mut_slice(), phi_star.as_slice(), rate * h);
+                blend(phi.as_mut_slice(), phi_star.as_slice(), T::coefficient(rate * h));
             }
         }
     }
@@ -110,12 +153,12 @@ fn dense<const IN: usize, const OUT: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn dense_avx2<const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<f64, OUT>],
-    a: &mut [SMatrix<f64, OUT, IN>],
+fn dense_avx2<T: Value, const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
-    phi_star: &SVector<f64, OUT>,
-    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
     rate: f64,
 ) {
     dense(phi, a, h, phi_star, a_star, rate);
@@ -123,25 +166,25 @@ fn dense_avx2<const IN: usize, const OUT: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn dense_avx512<const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<f64, OUT>],
-    a: &mut [SMatrix<f64, OUT, IN>],
+fn dense_avx512<T: Value, const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
-    phi_star: &SVector<f64, OUT>,
-    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
     rate: f64,
 ) {
     dense(phi, a, h, phi_star, a_star, rate);
 }
 
 /// The dense output update with `kernel` (the portable one if the CPU lacks it).
-pub(crate) fn adapt_dense<const IN: usize, const OUT: usize>(
+pub(crate) fn adapt_dense<T: Value, const IN: usize, const OUT: usize>(
     kernel: Kernel,
-    phi: &mut [SVector<f64, OUT>],
-    a: &mut [SMatrix<f64, OUT, IN>],
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
-    phi_star: &SVector<f64, OUT>,
-    a_star: Option<&SMatrix<f64, OUT, IN>>,
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
     rate: f64,
 ) {
     match kernel {
@@ -190,6 +233,19 @@ mod tests {
                     (phi, a)
                 };
                 let want = run(Kernel::Portable);
+                let run32 = |k: Kernel| {
+                    let mut phi: Vec<SVector<f32, 5>> = phi0.iter().map(|p| p.cast()).collect();
+                    let mut a: Vec<SMatrix<f32, 5, 8>> = a0.iter().map(|m| m.cast()).collect();
+                    let (ps, ast) = (phi_star.cast::<f32>(), a_star.cast::<f32>());
+                    adapt_dense(k, &mut phi, &mut a, &h, &ps, with_a.then_some(&ast), 0.37);
+                    let bits: Vec<u32> = phi
+                        .iter()
+                        .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                        .chain(a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                        .collect();
+                    bits
+                };
+                let want32 = run32(Kernel::Portable);
                 for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
                     let got = run(k);
                     let bits = |v: &(Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>)| -> Vec<u64> {
@@ -199,6 +255,7 @@ mod tests {
                             .collect()
                     };
                     assert_eq!(bits(&got), bits(&want), "{} at {leaves} leaves", k.name());
+                    assert_eq!(run32(k), want32, "{} in f32 at {leaves} leaves", k.name());
                 }
             }
         }

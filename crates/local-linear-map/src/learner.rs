@@ -117,7 +117,8 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                 posture + SVector::<f64, OUT>::from_fn(|_, _| noise * rng.sample::<f64, _>(StandardNormal));
             let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * rng.sample::<f64, _>(StandardNormal));
             (phi, a)
-        });
+        })
+        .with_precision(config.params().precision);
         Ok(Self::assemble(config, som, maps, 0, None))
     }
 
@@ -148,8 +149,8 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
     pub fn state(&self) -> LearnerState {
         LearnerState {
             som: self.som.clone(),
-            phi: self.maps.outputs().iter().flat_map(|p| p.iter().copied()).collect(),
-            matrices: self.maps.matrices().iter().flat_map(|m| m.iter().copied()).collect(),
+            phi: self.maps.iter().flat_map(|(p, _)| p.as_slice().to_vec()).collect(),
+            matrices: self.maps.iter().flat_map(|(_, m)| m.as_slice().to_vec()).collect(),
             step: self.step,
             restart: self.restart,
         }
@@ -193,7 +194,9 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
         let phi = state.phi.chunks_exact(OUT).map(SVector::<f64, OUT>::from_column_slice).collect();
         let a =
             state.matrices.chunks_exact(OUT * IN).map(SMatrix::<f64, OUT, IN>::from_column_slice).collect();
-        let maps = LocalLinearMaps::from_parts(phi, a).map_err(|e| ConfigError::new("", e.message))?;
+        let maps = LocalLinearMaps::from_parts(phi, a)
+            .map_err(|e| ConfigError::new("", e.message))?
+            .with_precision(config.params().precision);
         Ok(Self::assemble(config, som, maps, state.step, state.restart))
     }
 

@@ -14,7 +14,7 @@ pub use error::{ConfigError, InitError, TrialError};
 pub use jacobian::signal_jacobian;
 pub use kernel::Kernel;
 pub use learner::{CorrectionGain, INIT_DRAWS, Learner, Trial};
-pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError};
+pub use maps::{Estimate, LearningRule, LocalLinearMaps, NeighbourTargets, PartsError, Precision};
 pub use plant::Plant;
 pub use state::{LearnerState, ScheduleRestart};
 

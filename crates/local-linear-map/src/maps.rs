@@ -4,20 +4,37 @@
 use nalgebra::{SMatrix, SVector};
 use nested_som::NodeWeights;
 
-use crate::kernel::{Kernel, adapt_dense};
+use crate::kernel::{Kernel, Value, adapt_dense, blend};
 use serde::{Deserialize, Serialize};
 
 /// One output vector and one Jacobian-like matrix per leaf of a map.
 ///
 /// Leaf `i` stores `phi_i` (an `OUT`-vector, the output at the leaf's prototype) and `A_i` (an
 /// `OUT x IN` matrix that interpolates linearly around the prototype), in two contiguous
-/// arrays indexed by the leaf indices of [`nested_som::NestedSom`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// arrays indexed by the leaf indices of [`nested_som::NestedSom`], stored in f64 or, with
+/// [`Precision::F32`], in f32 (half the bytes the update moves; moves and estimates are still
+/// computed in f64).
+#[derive(Clone, Debug, PartialEq)]
 pub struct LocalLinearMaps<const IN: usize, const OUT: usize> {
-    /// Per-leaf outputs; the same length as `a`.
-    phi: Vec<SVector<f64, OUT>>,
-    /// Per-leaf matrices; the same length as `phi`.
-    a: Vec<SMatrix<f64, OUT, IN>>,
+    /// The per-leaf arrays, of one length.
+    store: Store<IN, OUT>,
+}
+
+/// How the outputs and matrices are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Precision {
+    /// 64-bit floats (the default; the book's results are reproduced with it).
+    #[default]
+    F64,
+    /// 32-bit floats: the update moves half the bytes; each value carries about 7 digits.
+    F32,
+}
+
+/// The per-leaf arrays in their precision; `phi` and `a` of one length.
+#[derive(Clone, Debug, PartialEq)]
+enum Store<const IN: usize, const OUT: usize> {
+    F64 { phi: Vec<SVector<f64, OUT>>, a: Vec<SMatrix<f64, OUT, IN>> },
+    F32 { phi: Vec<SVector<f32, OUT>>, a: Vec<SMatrix<f32, OUT, IN>> },
 }
 
 /// The improved estimates `phi*`, `A*` of the winning leaf's output (eq. 12.10); `a` is `None`
@@ -78,16 +95,16 @@ impl std::fmt::Display for PartsError {
 impl std::error::Error for PartsError {}
 
 impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
-    /// `leaves` maps, leaf `i` initialised to `init(i)`.
+    /// `leaves` maps, leaf `i` initialised to `init(i)`, stored in f64.
     pub fn new(
         leaves: usize,
         mut init: impl FnMut(usize) -> (SVector<f64, OUT>, SMatrix<f64, OUT, IN>),
     ) -> Self {
         let (phi, a) = (0..leaves).map(&mut init).unzip();
-        Self { phi, a }
+        Self { store: Store::F64 { phi, a } }
     }
 
-    /// Maps from their per-leaf parts.
+    /// Maps from their per-leaf parts, stored in f64.
     ///
     /// # Errors
     /// If the arrays differ in length or hold a value that is not finite.
@@ -104,43 +121,78 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if let Some(i) = a.iter().position(|m| !m.iter().all(|v| v.is_finite())) {
             return Err(PartsError { message: format!("matrix of leaf {i} is not finite") });
         }
-        Ok(Self { phi, a })
+        Ok(Self { store: Store::F64 { phi, a } })
+    }
+
+    /// The same maps stored in `precision` (to f32: each value rounded to nearest; to f64:
+    /// exact).
+    #[must_use]
+    pub fn with_precision(self, precision: Precision) -> Self {
+        let store = match (self.store, precision) {
+            (Store::F64 { phi, a }, Precision::F32) => Store::F32 {
+                phi: phi.iter().map(|p| p.cast::<f32>()).collect(),
+                a: a.iter().map(|m| m.cast::<f32>()).collect(),
+            },
+            (Store::F32 { phi, a }, Precision::F64) => Store::F64 {
+                phi: phi.iter().map(|p| p.cast::<f64>()).collect(),
+                a: a.iter().map(|m| m.cast::<f64>()).collect(),
+            },
+            (store, _) => store,
+        };
+        Self { store }
+    }
+
+    /// How the maps are stored.
+    #[must_use]
+    pub fn precision(&self) -> Precision {
+        match self.store {
+            Store::F64 { .. } => Precision::F64,
+            Store::F32 { .. } => Precision::F32,
+        }
     }
 
     /// Number of leaves.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.phi.len()
+        match &self.store {
+            Store::F64 { phi, .. } => phi.len(),
+            Store::F32 { phi, .. } => phi.len(),
+        }
     }
 
     /// Whether there are no leaves.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.phi.is_empty()
+        self.len() == 0
     }
 
     /// Output `phi` of `leaf`.
+    ///
+    /// # Panics
+    /// If `leaf` is out of range.
     #[must_use]
-    pub fn phi(&self, leaf: usize) -> &SVector<f64, OUT> {
-        &self.phi[leaf]
+    pub fn phi(&self, leaf: usize) -> SVector<f64, OUT> {
+        match &self.store {
+            Store::F64 { phi, .. } => phi[leaf],
+            Store::F32 { phi, .. } => phi[leaf].cast(),
+        }
     }
 
     /// Matrix `A` of `leaf`.
+    ///
+    /// # Panics
+    /// If `leaf` is out of range.
     #[must_use]
-    pub fn matrix(&self, leaf: usize) -> &SMatrix<f64, OUT, IN> {
-        &self.a[leaf]
+    pub fn matrix(&self, leaf: usize) -> SMatrix<f64, OUT, IN> {
+        match &self.store {
+            Store::F64 { a, .. } => a[leaf],
+            Store::F32 { a, .. } => a[leaf].cast(),
+        }
     }
 
-    /// All outputs, leaf order.
-    #[must_use]
-    pub fn outputs(&self) -> &[SVector<f64, OUT>] {
-        &self.phi
-    }
-
-    /// All matrices, leaf order.
-    #[must_use]
-    pub fn matrices(&self) -> &[SMatrix<f64, OUT, IN>] {
-        &self.a
+    /// Every leaf's output and matrix, leaf order.
+    pub fn iter(&self) -> impl Iterator<Item = (SVector<f64, OUT>, SMatrix<f64, OUT, IN>)> + '_ {
+        (0..self.len()).map(|leaf| (self.phi(leaf), self.matrix(leaf)))
     }
 
     /// The gross move (12.8): `phi_i = phi + A (target - prototype)`, with `prototype` the
@@ -152,7 +204,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         target: &SVector<f64, IN>,
         prototype: &SVector<f64, IN>,
     ) -> SVector<f64, OUT> {
-        self.phi[leaf] + self.a[leaf] * (target - prototype)
+        self.phi(leaf) + self.matrix(leaf) * (target - prototype)
     }
 
     /// The corrective move (12.9), `dphi = gain A (target - observed)`; the book's (12.9) has
@@ -165,7 +217,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         observed: &SVector<f64, IN>,
         gain: f64,
     ) -> SVector<f64, OUT> {
-        gain * (self.a[leaf] * (target - observed))
+        gain * (self.matrix(leaf) * (target - observed))
     }
 
     /// The improved estimates (12.10), in the rank-one form:
@@ -183,8 +235,8 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         dv: &SVector<f64, IN>,
         rule: &LearningRule,
     ) -> Estimate<IN, OUT> {
-        let a = &self.a[leaf];
-        let phi = self.phi[leaf] + rule.delta1 * (a * (target - v_initial));
+        let a = &self.matrix(leaf);
+        let phi = self.phi(leaf) + rule.delta1 * (a * (target - v_initial));
         let norm2 = dv.norm_squared();
         let a_star = if norm2 >= rule.min_dv_norm2 && norm2.is_finite() {
             let m = a + (dphi - a * dv) * dv.transpose() / norm2;
@@ -221,25 +273,38 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
-        let phi_star = &estimate.phi;
-        if outputs.is_dense() {
-            assert!(outputs.len() <= self.phi.len(), "more output weights than leaves");
-            adapt_dense(
-                kernel,
-                &mut self.phi,
-                &mut self.a,
-                outputs.weights(),
-                phi_star,
-                estimate.a.as_ref(),
-                rate,
-            );
-        } else {
-            for (leaf, h) in outputs.iter() {
-                let c = rate * h;
-                blend(self.phi[leaf].as_mut_slice(), phi_star.as_slice(), c);
-                if let Some(a_star) = &estimate.a {
-                    blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
-                }
+        match &mut self.store {
+            Store::F64 { phi, a } => {
+                update(kernel, phi, a, &estimate.phi, estimate.a.as_ref(), outputs, rate)
+            }
+            Store::F32 { phi, a } => {
+                let (phi_star, a_star) = (estimate.phi.cast::<f32>(), estimate.a.map(|m| m.cast::<f32>()));
+                update(kernel, phi, a, &phi_star, a_star.as_ref(), outputs, rate);
+            }
+        }
+    }
+}
+
+/// The update (12.11) of the leaves in `outputs` toward `phi_star` and `a_star`, in the
+/// arrays' own precision: dense through the vector kernels, sparse leaf by leaf.
+fn update<T: Value, const IN: usize, const OUT: usize>(
+    kernel: Kernel,
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
+    outputs: &NodeWeights,
+    rate: f64,
+) {
+    if outputs.is_dense() {
+        assert!(outputs.len() <= phi.len(), "more output weights than leaves");
+        adapt_dense(kernel, phi, a, outputs.weights(), phi_star, a_star, rate);
+    } else {
+        for (leaf, h) in outputs.iter() {
+            let c = T::coefficient(rate * h);
+            blend(phi[leaf].as_mut_slice(), phi_star.as_slice(), c);
+            if let Some(a_star) = a_star {
+                blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
             }
         }
     }
@@ -265,27 +330,66 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
-        let a_shift = estimate.a.unwrap_or(self.a[winner]);
+        let a_shift = estimate.a.unwrap_or_else(|| self.matrix(winner));
         let mut w = SVector::<f64, IN>::zeros();
-        for (leaf, h) in outputs.iter() {
-            let c = rate * h;
-            if c == 0.0 {
-                continue;
+        match &mut self.store {
+            Store::F64 { phi, a } => {
+                shifted(
+                    phi,
+                    a,
+                    estimate,
+                    &a_shift,
+                    winner_prototype,
+                    outputs,
+                    rate,
+                    &mut w,
+                    &mut prototype,
+                    |v| v,
+                );
             }
-            prototype(leaf, w.as_mut_slice());
-            let target = estimate.phi + a_shift * (w - winner_prototype);
-            blend(self.phi[leaf].as_mut_slice(), target.as_slice(), c);
-            if let Some(a_star) = &estimate.a {
-                blend(self.a[leaf].as_mut_slice(), a_star.as_slice(), c);
+            Store::F32 { phi, a } => {
+                shifted(
+                    phi,
+                    a,
+                    estimate,
+                    &a_shift,
+                    winner_prototype,
+                    outputs,
+                    rate,
+                    &mut w,
+                    &mut prototype,
+                    |v| v.cast::<f32>(),
+                );
             }
         }
     }
 }
 
-/// `v += c (target - v)`, element by element.
-#[inline]
-fn blend(v: &mut [f64], target: &[f64], c: f64) {
-    for (vi, ti) in v.iter_mut().zip(target) {
-        *vi += c * (ti - *vi);
+/// The shifted update in the arrays' own precision (`to` converts an f64 target).
+#[allow(clippy::too_many_arguments)]
+fn shifted<T: Value, const IN: usize, const OUT: usize>(
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
+    estimate: &Estimate<IN, OUT>,
+    a_shift: &SMatrix<f64, OUT, IN>,
+    winner_prototype: &SVector<f64, IN>,
+    outputs: &NodeWeights,
+    rate: f64,
+    w: &mut SVector<f64, IN>,
+    prototype: &mut impl FnMut(usize, &mut [f64]),
+    to: impl Fn(SVector<f64, OUT>) -> SVector<T, OUT>,
+) {
+    let a_star = estimate.a.map(|m| m.map(T::from_f64));
+    for (leaf, h) in outputs.iter() {
+        let c = T::coefficient(rate * h);
+        if c == T::ZERO {
+            continue;
+        }
+        prototype(leaf, w.as_mut_slice());
+        let target = to(estimate.phi + a_shift * (*w - winner_prototype));
+        blend(phi[leaf].as_mut_slice(), target.as_slice(), c);
+        if let Some(a_star) = &a_star {
+            blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
+        }
     }
 }

@@ -123,6 +123,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         matrix_std: 0.1,
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
+        precision: local_linear_map::Precision::F64,
     };
     let config = params.check::<4, 3>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(11);

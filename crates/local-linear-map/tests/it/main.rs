@@ -74,6 +74,7 @@ fn params(steps: usize) -> ControllerParams {
         matrix_std: 0.1,
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
+        precision: local_linear_map::Precision::F64,
     }
 }
 
@@ -219,4 +220,33 @@ fn non_finite_signals_teach_nothing() {
     );
     assert!(learner.trial(&broken, &t, 1, &mut rng).is_err());
     assert_eq!(learner.state(), before);
+}
+
+#[test]
+fn f32_storage_learns_as_well_and_its_state_resumes_exactly() {
+    let mut p = params(3000);
+    p.precision = local_linear_map::Precision::F32;
+    let config = p.check::<2, 2>().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut learner = Learner::new(&config, &ARM, Arm::target, &mut rng).unwrap();
+    assert_eq!(learner.maps().precision(), local_linear_map::Precision::F32);
+    // Targets drawn per step from a generator of their own, so that a copy can replay them.
+    let target = |step: usize| Arm::target(&mut ChaCha8Rng::seed_from_u64(1000 + step as u64));
+    let mut copy = None;
+    while learner.step() < 3000 {
+        if learner.step() == 1500 {
+            copy = Some(Learner::from_state(&config, learner.state()).unwrap());
+        }
+        learner.train_step(&ARM, &target(learner.step()), &mut rng).unwrap();
+    }
+    // As accurate as f64 storage, within a few per cent.
+    let f64_error = mean_error(&trained(3000, 1), 1);
+    let f32_error = mean_error(&learner, 1);
+    assert!((f32_error - f64_error).abs() < 0.05 * f64_error, "f32 {f32_error}, f64 {f64_error}");
+    // Stored values are f32 values, so the state (in f64) restores them exactly.
+    let mut resumed = copy.unwrap();
+    while resumed.step() < 3000 {
+        resumed.train_step(&ARM, &target(resumed.step()), &mut rng).unwrap();
+    }
+    assert_eq!(resumed.state(), learner.state());
 }
