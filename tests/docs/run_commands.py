@@ -53,8 +53,8 @@ def check_links():
             if name.startswith(MADE_BY_COMMANDS) or "/" not in name:
                 continue
             # docs/ARCHITECTURE.md names a crate's files from the crate's folder (`src/run.rs`).
-            in_a_crate = name.startswith(("src/", "tests/", "benches/", "examples/")) and any(
-                (c / name).exists() for c in [ROOT / "xtask", *(ROOT / "crates").iterdir()])
+            crates = [ROOT / "xtask", ROOT / "python", ROOT / "standalone" / "reacher", *(ROOT / "crates").iterdir()]
+            in_a_crate = any((c / name).exists() for c in crates)
             if not ((ROOT / name).exists() or (page.parent / name).exists() or in_a_crate):
                 problems.append(f"{page.relative_to(ROOT)}: names {name}: no such file")
     return problems
