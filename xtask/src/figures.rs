@@ -56,7 +56,9 @@ pub fn write_all(
         let handles: Vec<_> = figures
             .iter()
             .map(|(name, svg)| {
-                scope.spawn(move || to_png(svg, 2.0).map_err(|e| Failure::Other(format!("{name}.png: {e}"))))
+                scope.spawn(move || {
+                    to_png(svg, PNG_SCALE).map_err(|e| Failure::Other(format!("{name}.png: {e}")))
+                })
             })
             .collect();
         handles
@@ -72,6 +74,10 @@ pub fn write_all(
     }
     Ok(())
 }
+
+/// Pixels per SVG unit of the PNGs: 1.5 gives figures of 780 to 1500 pixels across, sharp on a
+/// page, at half the rasterising time of 2 (the SVGs are exact at any size).
+const PNG_SCALE: f32 = 1.5;
 
 /// The most units the network figures draw: beyond, a drawing would be a blot that takes long
 /// to rasterise, and the figures are left out.

@@ -11,22 +11,27 @@ pub struct Svg {
     width: f64,
     height: f64,
     body: String,
+    /// Straight lines gathered into one path per stroke and width (thousands of line elements
+    /// take the rasteriser far longer than a few paths), in the order each style was first used.
+    lines: Vec<(String, f64, String)>,
 }
 
 impl Svg {
     pub fn new(width: f64, height: f64) -> Self {
-        let mut body = String::new();
-        let _ = writeln!(body, r#"<rect x="0" y="0" width="{width}" height="{height}" fill="white"/>"#);
-        Self { width, height, body }
+        Self { width, height, body: String::new(), lines: Vec::new() }
     }
 
-    /// A line with round caps (a line of no length is a disc of its width).
+    /// A line with round caps (a line of no length is a disc of its width). Lines are drawn
+    /// below every other element, grouped by style.
     pub fn line(&mut self, a: (f64, f64), b: (f64, f64), stroke: &str, width: f64) {
-        let _ = writeln!(
-            self.body,
-            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{stroke}" stroke-width="{width}" stroke-linecap="round"/>"#,
-            a.0, a.1, b.0, b.1
-        );
+        let index = match self.lines.iter().position(|(s, w, _)| s == stroke && *w == width) {
+            Some(i) => i,
+            None => {
+                self.lines.push((stroke.to_owned(), width, String::new()));
+                self.lines.len() - 1
+            }
+        };
+        let _ = write!(self.lines[index].2, "M{:.2} {:.2}L{:.2} {:.2}", a.0, a.1, b.0, b.1);
     }
 
     pub fn polyline(&mut self, points: &[(f64, f64)], stroke: &str, width: f64) {
@@ -79,20 +84,33 @@ impl Svg {
     }
 
     pub fn finish(self) -> String {
-        format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n{}</svg>\n",
-            self.body,
-            w = self.width,
-            h = self.height
-        )
+        let (w, h) = (self.width, self.height);
+        let mut out = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n<rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+        );
+        for (stroke, width, d) in &self.lines {
+            let _ = writeln!(
+                out,
+                r#"<path d="{d}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-linecap="round"/>"#
+            );
+        }
+        out.push_str(&self.body);
+        out.push_str("</svg>\n");
+        out
     }
 }
 
 /// Renders an SVG document to PNG at `scale` pixels per SVG unit.
 pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
     use resvg::{tiny_skia, usvg};
-    let mut options = usvg::Options::default();
-    options.fontdb_mut().load_font_data(FONT.to_vec());
+    // The font is parsed once per process and shared by every figure (and thread).
+    static FONTS: std::sync::OnceLock<std::sync::Arc<usvg::fontdb::Database>> = std::sync::OnceLock::new();
+    let fonts = FONTS.get_or_init(|| {
+        let mut db = usvg::fontdb::Database::new();
+        db.load_font_data(FONT.to_vec());
+        std::sync::Arc::new(db)
+    });
+    let mut options = usvg::Options { fontdb: std::sync::Arc::clone(fonts), ..usvg::Options::default() };
     options.font_family = "DejaVu Sans".into();
     let tree = usvg::Tree::from_str(svg, &options).map_err(|e| e.to_string())?;
     let size = tree.size().to_int_size().scale_by(scale).ok_or("empty figure")?;
