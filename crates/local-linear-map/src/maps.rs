@@ -332,52 +332,26 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         }
         let a_shift = estimate.a.unwrap_or_else(|| self.matrix(winner));
         let mut w = SVector::<f64, IN>::zeros();
+        let args = (estimate, &a_shift, winner_prototype, outputs, rate);
         match &mut self.store {
-            Store::F64 { phi, a } => {
-                shifted(
-                    phi,
-                    a,
-                    estimate,
-                    &a_shift,
-                    winner_prototype,
-                    outputs,
-                    rate,
-                    &mut w,
-                    &mut prototype,
-                    |v| v,
-                );
-            }
-            Store::F32 { phi, a } => {
-                shifted(
-                    phi,
-                    a,
-                    estimate,
-                    &a_shift,
-                    winner_prototype,
-                    outputs,
-                    rate,
-                    &mut w,
-                    &mut prototype,
-                    |v| v.cast::<f32>(),
-                );
-            }
+            Store::F64 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
+            Store::F32 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
         }
     }
 }
 
-/// The shifted update in the arrays' own precision (`to` converts an f64 target).
-#[allow(clippy::too_many_arguments)]
+/// The estimate, the matrix carrying it to a neighbour's prototype, the winner's prototype, the
+/// output neighbourhood and the rate of a shifted update.
+type ShiftedArgs<'a, const IN: usize, const OUT: usize> =
+    (&'a Estimate<IN, OUT>, &'a SMatrix<f64, OUT, IN>, &'a SVector<f64, IN>, &'a NodeWeights, f64);
+
+/// The shifted update in the arrays' own precision (targets computed in f64, then stored).
 fn shifted<T: Value, const IN: usize, const OUT: usize>(
     phi: &mut [SVector<T, OUT>],
     a: &mut [SMatrix<T, OUT, IN>],
-    estimate: &Estimate<IN, OUT>,
-    a_shift: &SMatrix<f64, OUT, IN>,
-    winner_prototype: &SVector<f64, IN>,
-    outputs: &NodeWeights,
-    rate: f64,
+    (estimate, a_shift, winner_prototype, outputs, rate): ShiftedArgs<'_, IN, OUT>,
     w: &mut SVector<f64, IN>,
     prototype: &mut impl FnMut(usize, &mut [f64]),
-    to: impl Fn(SVector<f64, OUT>) -> SVector<T, OUT>,
 ) {
     let a_star = estimate.a.map(|m| m.map(T::from_f64));
     for (leaf, h) in outputs.iter() {
@@ -386,7 +360,7 @@ fn shifted<T: Value, const IN: usize, const OUT: usize>(
             continue;
         }
         prototype(leaf, w.as_mut_slice());
-        let target = to(estimate.phi + a_shift * (*w - winner_prototype));
+        let target = (estimate.phi + a_shift * (*w - winner_prototype)).map(T::from_f64);
         blend(phi[leaf].as_mut_slice(), target.as_slice(), c);
         if let Some(a_star) = &a_star {
             blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
