@@ -56,6 +56,7 @@ const HEAD: &str = r#"<!DOCTYPE html>
 body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1200px; padding: 0 1em; color: #222; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
 table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.9em; }
+div.wide { overflow-x: auto; max-width: 100%; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
 tr.mean td { background: #f7f7e8; font-weight: bold; }
@@ -130,7 +131,7 @@ fn beside_the_book(h: &mut String, runs: &[RunFolder]) {
 
 fn runs_table(h: &mut String, runs: &[RunFolder]) {
     h.push_str(
-        "<h2>Runs</h2>\n<table>\n<tr><th class=\"l\">folder</th><th class=\"l\">experiment</th><th>seed</th>\
+        "<h2>Runs</h2>\n<div class=\"wide\"><table>\n<tr><th class=\"l\">folder</th><th class=\"l\">experiment</th><th>seed</th>\
          <th>steps</th><th>positioning (%)</th><th>positioning (m)</th><th>orientation (deg)</th>\
          <th>gross positioning (%)</th><th>failed tests</th><th>wall time (s)</th></tr>\n",
     );
@@ -181,7 +182,7 @@ fn runs_table(h: &mut String, runs: &[RunFolder]) {
             );
         }
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
 }
 
 /// The grasp statistics shown, by key of `grasps[].stats`, with their labels.
@@ -207,7 +208,7 @@ fn grasps(h: &mut String, runs: &[RunFolder]) {
     }
     h.push_str(
         "<h2>Grasps</h2>\n<p>Shares of the test grasps in %, mean &plusmn; sd over the runs \
-                of each experiment (section 12.7's strategy and its options).</p>\n<table>\n\
+                of each experiment (section 12.7's strategy and its options).</p>\n<div class=\"wide\"><table>\n\
                 <tr><th class=\"l\">experiment</th><th class=\"l\">approach</th><th>runs</th><th>trials</th>",
     );
     for (_, label) in GRASP_KEYS {
@@ -237,7 +238,7 @@ fn grasps(h: &mut String, runs: &[RunFolder]) {
             spread(of("mean_orientation_error_deg", 1.0), 2)
         );
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
 }
 
 fn special_end(h: &mut String, runs: &[RunFolder]) {
@@ -319,33 +320,49 @@ fn figures(h: &mut String, runs: &[RunFolder]) {
 }
 
 fn sweep(h: &mut String, s: &SweepFolder) {
-    let _ = writeln!(h, "<h2>Sweep: {}</h2>\n<table>\n<tr>", esc(&s.dir.display().to_string()));
-    let shown: Vec<usize> = s
-        .table
+    let t = &s.table;
+    // One column per final figure, its mean +- sd over the cell's seeds (sweep.csv also holds
+    // the minimum and maximum).
+    let figures: Vec<(&str, usize, usize)> = t
         .columns
         .iter()
-        .enumerate()
-        .filter(|(_, c)| !c.ends_with("_min") && !c.ends_with("_max"))
-        .map(|(i, _)| i)
+        .filter_map(|c| {
+            let name = c.strip_suffix("_mean")?;
+            Some((name, t.index(c)?, t.index(&format!("{name}_sd"))?))
+        })
         .collect();
-    for &i in &shown {
-        let _ = write!(h, "<th>{}</th>", esc(&s.table.columns[i]));
+    let _ = writeln!(
+        h,
+        "<h2>Sweep: {}</h2>\n<div class=\"wide\"><table>\n<tr><th>cell</th><th class=\"l\">settings</th><th>runs</th>",
+        esc(&s.dir.display().to_string())
+    );
+    for (name, _, _) in &figures {
+        let _ = write!(h, "<th>{}</th>", esc(&name.replace('_', " ")));
     }
     h.push_str("</tr>\n");
-    for row in &s.table.rows {
-        h.push_str("<tr>");
-        for &i in &shown {
-            let cell = row[i].parse::<f64>().map_or_else(|_| esc(&row[i]), |v| format!("{v:.4}"));
-            let class = if row[i].parse::<f64>().is_err() { " class=\"l\"" } else { "" };
-            let _ = write!(h, "<td{class}>{cell}</td>");
+    let field = |row: &[String], name: &str| t.index(name).map_or(String::new(), |i| esc(&row[i]));
+    for row in &t.rows {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td>",
+            field(row, "cell"),
+            field(row, "settings"),
+            field(row, "runs")
+        );
+        for &(_, mean, sd) in &figures {
+            let cell = match (row[mean].parse::<f64>(), row[sd].parse::<f64>()) {
+                (Ok(m), Ok(d)) => format!("{m:.4} &plusmn; {d:.4}"),
+                _ => esc(&row[mean]),
+            };
+            let _ = write!(h, "<td>{cell}</td>");
         }
         h.push_str("</tr>\n");
     }
     h.push_str(
-        "</table>\n<p>Means and sample standard deviations over the seeds of each cell; \
-                sweep.csv also holds every minimum and maximum.</p>\n",
+        "</table></div>\n<p>Means &plusmn; sample standard deviations over the seeds of each cell; \
+         sweep.csv also holds every minimum and maximum.</p>\n",
     );
-    let figure = s.figure.clone().or_else(|| sweep_cells(&s.table, &s.dir.display().to_string()));
+    let figure = s.figure.clone().or_else(|| sweep_cells(t, &s.dir.display().to_string()));
     if let Some(svg) = figure {
         let _ =
             writeln!(h, "<figure>{svg}<figcaption>The sweep's final errors per cell.</figcaption></figure>");

@@ -256,7 +256,7 @@ fn a_sweep_run_whole_equals_its_shards_merged() {
     let o = xtask(&["report", &merged, "--out", &page]);
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(&page).unwrap();
-    assert!(html.contains("<h2>Sweep: ") && html.contains("position_pct_of_workspace_mean"));
+    assert!(html.contains("<h2>Sweep: ") && html.contains("<th>position pct of workspace</th>"));
     // One shard alone is not the sweep.
     let o = xtask(&["merge", &a, "--out", &tmp.path("half")]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
