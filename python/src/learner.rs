@@ -155,6 +155,8 @@ fn build<const IN: usize, const OUT: usize>(
     state: Option<LearnerState>,
     rng: &mut ChaCha8Rng,
 ) -> PyResult<Box<dyn Dyn>> {
+    let per_leaf = (OUT * (IN + 1) * 8) as f64;
+    crate::check_size(&params.network.hierarchy(IN), per_leaf, "params.network")?;
     let config: ControllerConfig<IN, OUT> =
         params.check().map_err(|e| PyValueError::new_err(format!("params: {e}")))?;
     let learner = match state {

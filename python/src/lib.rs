@@ -55,6 +55,31 @@ pub(crate) fn bytes_of(values: &[f64]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_ne_bytes()).collect()
 }
 
+/// The most memory a map or controller made from Python may be estimated to take: beyond, the
+/// allocation could fail, and a failed allocation ends the process (Python with it).
+pub(crate) const MAX_BYTES: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Refuses a hierarchy whose weights, lattices and scratch (and `per_leaf` bytes of outputs a
+/// leaf) are estimated above [`MAX_BYTES`].
+pub(crate) fn check_size(spec: &nested_som::HierarchySpec, per_leaf: f64, what: &str) -> PyResult<()> {
+    let mut nodes = 1.0;
+    let mut bytes = 0.0;
+    for level in &spec.levels {
+        let size: f64 = level.shape.iter().map(|&n| n as f64).product();
+        nodes *= size;
+        bytes += size * level.shape.len() as f64 * 12.0 + nodes * (level.input.len() as f64 * 8.0 + 24.0);
+    }
+    bytes += nodes * per_leaf;
+    if bytes > MAX_BYTES {
+        return Err(PyValueError::new_err(format!(
+            "{what}: {nodes:.0} leaves would take about {:.1} GiB, above the {:.0} GiB allowed",
+            bytes / 1024f64.powi(3),
+            MAX_BYTES / 1024f64.powi(3)
+        )));
+    }
+    Ok(())
+}
+
 /// Reads `text` as JSON or RON (`format`) into `T`; errors name line and column.
 pub(crate) fn parse<T: serde::de::DeserializeOwned>(text: &str, format: &str, what: &str) -> PyResult<T> {
     match format {

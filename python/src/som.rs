@@ -7,7 +7,7 @@ use pyo3::types::PyBytes;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
-use crate::{bytes_of, floats, guarded, parse};
+use crate::{bytes_of, check_size, floats, guarded, parse};
 
 /// A nested Kohonen map (`nested_som::NestedSom`) with its scratch space and generator.
 #[pyclass(module = "visuomotor._core")]
@@ -50,6 +50,8 @@ impl NestedSom {
     fn new(spec: &str, format: &str, seed: u64, cutoff: f64) -> PyResult<Self> {
         guarded(|| {
             let spec: nested_som::HierarchySpec = parse(spec, format, "spec")?;
+            spec.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+            check_size(&spec, 0.0, "spec")?;
             let mut som =
                 nested_som::NestedSom::new(&spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
             som.set_cutoff(cutoff).map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -76,3 +76,10 @@ def test_errors_reach_python(arm):
     with pytest.raises(Unseen, match="lost the hand"):
         ctl.train_step([0.5, 0.2], blind)
     assert (2, 2) in vm.controller_dimensions()
+
+
+def test_a_controller_too_large_to_allocate_is_refused():
+    with pytest.raises(ValueError, match="GiB"):
+        vm.Controller(vm.controller_params(shape=(50_000, 50_000)), 2, 2, samples=np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="initial_posture"):
+        vm.Controller(vm.controller_params(initial_posture=(0.1,)), 2, 2, samples=np.zeros((3, 2)))

@@ -109,3 +109,17 @@ def test_training_releases_the_gil():
     assert took > 0.05, took
     # Python ran beside the training: ticks all through it, not only before and after.
     assert len(during) > 10, (len(during), took)
+
+
+def test_hostile_specs_are_refused_not_fatal():
+    # Too large to allocate: refused with the estimate, instead of ending the process.
+    with pytest.raises(ValueError, match="GiB"):
+        vm.NestedSom({"input_dim": 8, "levels": [vm.level((3000, 3000), (0, 8)), vm.level((300,), (0, 8))]})
+    with pytest.raises(ValueError, match="levels"):
+        vm.NestedSom({"input_dim": 2, "levels": [vm.level((2,), (0, 2))] * 9})
+    with pytest.raises(ValueError, match="finite"):
+        vm.level((3, 3), (0, 2), rate=float("nan"))
+    with pytest.raises(ValueError, match="cutoff"):
+        vm.NestedSom({"input_dim": 2, "levels": [vm.level((3, 3), (0, 2))]}, cutoff=2.0)
+    with pytest.raises(ValueError):
+        vm.NestedSom({"input_dim": 2, "levels": [vm.level((-1, 3), (0, 2))]})

@@ -42,18 +42,26 @@ Schedule = Any
 ``("constant", value)``, or the serde form ``{"Exponential": {"start": a, "end": b}}``."""
 
 
+def _finite(*values: float) -> None:
+    if not all(np.isfinite(float(v)) for v in values):
+        raise ValueError(f"schedule values {values}: must be finite")
+
+
 def exponential(start: float, end: float) -> dict:
     """The book's schedule ``start (end / start) ** (t / t_max)``."""
+    _finite(start, end)
     return {"Exponential": {"start": float(start), "end": float(end)}}
 
 
 def linear(start: float, end: float) -> dict:
     """``start + (end - start) t / t_max``."""
+    _finite(start, end)
     return {"Linear": {"start": float(start), "end": float(end)}}
 
 
 def constant(value: float) -> dict:
     """The same value throughout."""
+    _finite(value)
     return {"Constant": float(value)}
 
 
