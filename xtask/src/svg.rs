@@ -140,8 +140,20 @@ impl Panel {
 
     /// Frame, ticks with labels, axis labels and a title.
     pub fn axes(&self, svg: &mut Svg, x_label: &str, y_label: &str, title: &str) {
+        self.axes_with_x_ticks(svg, &ticks(self.x.0, self.x.1), x_label, y_label, title);
+    }
+
+    /// As [`Panel::axes`], with the x ticks given (categories: one tick per cell).
+    pub fn axes_with_x_ticks(
+        &self,
+        svg: &mut Svg,
+        x_ticks: &[f64],
+        x_label: &str,
+        y_label: &str,
+        title: &str,
+    ) {
         svg.rect(self.left, self.top, self.width, self.height, "black");
-        for t in ticks(self.x.0, self.x.1) {
+        for &t in x_ticks {
             let (px, py) = self.map(t, self.y.0);
             svg.line((px, py), (px, py + 4.0), "black", 1.0);
             svg.text((px, py + 15.0), &tick_label(t), 10.0, "middle", 0.0);

@@ -118,7 +118,8 @@ pub(crate) fn sweep_cells(table: &Table, title: &str) -> Option<String> {
                 svg.line((px - 6.0, py), (px + 6.0, py), "#555555", 1.0);
             }
         }
-        panel.axes(&mut svg, "grid cell", label, label);
+        let cell_ticks: Vec<f64> = (0..cells).map(|c| c as f64).collect();
+        panel.axes_with_x_ticks(&mut svg, &cell_ticks, "grid cell", label, label);
     }
     for (c, row) in table.rows.iter().enumerate() {
         let text = settings.map_or(String::new(), |i| row[i].clone());
