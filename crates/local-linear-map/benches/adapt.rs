@@ -14,16 +14,21 @@ fn main() {
     divan::main();
 }
 
-#[divan::bench(args = [56, 504, 2000, 11_200])]
-fn adapt_dense(bencher: Bencher, leaves: usize) {
-    let mut maps =
+/// `leaves` maps, an estimate, dense output weights (every leaf takes part, as in the exact
+/// update) and the bytes an update reads and writes.
+fn setup(leaves: usize) -> (LocalLinearMaps<8, 5>, Estimate<8, 5>, NodeWeights, BytesCount) {
+    let maps =
         LocalLinearMaps::<8, 5>::new(leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
     let estimate = Estimate { phi: SVector::repeat(0.5), a: Some(SMatrix::repeat(0.2)) };
-    // Dense weights, as in the exact update: every leaf takes part.
-    let weights: Vec<f64> = (0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect();
-    let outputs = NodeWeights::dense(weights);
-    let bytes = 2 * leaves * (5 + 40) * std::mem::size_of::<f64>();
-    bencher.counter(BytesCount::new(bytes)).bench_local(|| {
+    let outputs = NodeWeights::dense((0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect());
+    let bytes = BytesCount::new(2 * leaves * (5 + 40) * std::mem::size_of::<f64>());
+    (maps, estimate, outputs, bytes)
+}
+
+#[divan::bench(args = [56, 504, 2000, 11_200])]
+fn adapt_dense(bencher: Bencher, leaves: usize) {
+    let (mut maps, estimate, outputs, bytes) = setup(leaves);
+    bencher.counter(bytes).bench_local(|| {
         maps.adapt(black_box(&estimate), &outputs, 0.5);
     });
     black_box(maps.phi(0));
@@ -35,16 +40,11 @@ fn adapt_dense(bencher: Bencher, leaves: usize) {
 #[divan::bench(args = [56, 504, 2000], consts = [0, 1, 2])]
 fn kernel<const K: usize>(bencher: Bencher, leaves: usize) {
     let kernel = Kernel::ALL[K];
-    let mut maps =
-        LocalLinearMaps::<8, 5>::new(leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
-    let estimate = Estimate { phi: SVector::repeat(0.5), a: Some(SMatrix::repeat(0.2)) };
-    let weights: Vec<f64> = (0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect();
-    let outputs = NodeWeights::dense(weights);
-    let bytes = 2 * leaves * (5 + 40) * std::mem::size_of::<f64>();
+    let (mut maps, estimate, outputs, bytes) = setup(leaves);
     if !kernel.is_available() {
         eprintln!("{}: not on this CPU (the portable kernel runs instead)", kernel.name());
     }
-    bencher.counter(BytesCount::new(bytes)).bench_local(|| {
+    bencher.counter(bytes).bench_local(|| {
         maps.adapt_with(kernel, black_box(&estimate), &outputs, 0.5);
     });
     black_box(maps.phi(0));

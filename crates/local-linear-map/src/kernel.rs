@@ -151,31 +151,26 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn dense_avx2<T: Value, const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
-    h: &[f64],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
-    rate: f64,
-) {
-    dense(phi, a, h, phi_star, a_star, rate);
+/// `dense` compiled with a CPU feature enabled: `with_feature!(name, "feature")`.
+macro_rules! with_feature {
+    ($name:ident, $feature:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $name<T: Value, const IN: usize, const OUT: usize>(
+            phi: &mut [SVector<T, OUT>],
+            a: &mut [SMatrix<T, OUT, IN>],
+            h: &[f64],
+            phi_star: &SVector<T, OUT>,
+            a_star: Option<&SMatrix<T, OUT, IN>>,
+            rate: f64,
+        ) {
+            dense(phi, a, h, phi_star, a_star, rate);
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn dense_avx512<T: Value, const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
-    h: &[f64],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
-    rate: f64,
-) {
-    dense(phi, a, h, phi_star, a_star, rate);
-}
+with_feature!(dense_avx2, "avx2");
+with_feature!(dense_avx512, "avx512f");
 
 /// The dense output update with `kernel` (the portable one if the CPU lacks it).
 pub(crate) fn adapt_dense<T: Value, const IN: usize, const OUT: usize>(
