@@ -76,8 +76,8 @@ struct Common {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
-    /// Threads for the tests (default 1: chapter 12's tests are too short, about 0.5 ms each,
-    /// to gain from more); results are the same for any number.
+    /// Threads for the run: training on one, the tests (and the special-end agreement) beside
+    /// it on the others (default: the cores, at most 8); results are the same for any number.
     #[arg(long)]
     threads: Option<usize>,
     /// Save a checkpoint (checkpoint.json) after every this many training steps.
@@ -182,9 +182,15 @@ impl Resume {
     }
 }
 
+/// Threads a run uses unless told: the cores, at most 8 (a test of chapter 12 is four chunks of
+/// 250 trials, and training keeps one thread busy).
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()).min(8)
+}
+
 impl Common {
     fn options(&self, resumed: Option<StoredOptions>) -> Result<RunOptions, Failure> {
-        let threads = self.threads.or(resumed.map(|o| o.threads)).unwrap_or(1);
+        let threads = self.threads.or(resumed.map(|o| o.threads)).unwrap_or_else(default_threads);
         if threads == 0 {
             return Err(Failure::Input("--threads: must be at least 1".into()));
         }

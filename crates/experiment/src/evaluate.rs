@@ -169,8 +169,14 @@ struct TrialRecord {
     orientation: f64,
     gross_orientation: f64,
     quantisation: [f64; nested_som::MAX_DEPTH],
-    /// Position and orientation errors after each reported number of corrections.
-    reported: [(f64, f64); MAX_REPORTED_CORRECTIONS],
+}
+
+/// The records of a run of consecutive trials of a test: `None` for a trial that could not be
+/// carried out; the position and orientation errors after each reported number of corrections,
+/// `report_corrections.len()` per trial carried out, in trial order.
+pub(crate) struct TrialRecords {
+    trials: Vec<Option<TrialRecord>>,
+    reported: Vec<(f64, f64)>,
 }
 
 /// Tests `learner` on the cylinders `tests` with learning paused: the mean errors after the
@@ -216,6 +222,40 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
     has_orientation: bool,
     pool: Option<&rayon::ThreadPool>,
 ) -> Evaluation {
+    let records: Vec<TrialRecords> = match pool {
+        Some(pool) => {
+            use rayon::prelude::*;
+            let chunks: Vec<(usize, usize)> = (0..tests.len())
+                .step_by(TRIALS_PER_CHUNK)
+                .map(|a| (a, (a + TRIALS_PER_CHUNK).min(tests.len())))
+                .collect();
+            pool.install(|| {
+                chunks
+                    .par_iter()
+                    .map(|&(a, b)| trial_records(learner, plant, tests, signals, evaluation, a..b))
+                    .collect()
+            })
+        }
+        None => vec![trial_records(learner, plant, tests, signals, evaluation, 0..tests.len())],
+    };
+    summarise(learner, &records, world, evaluation, has_orientation)
+}
+
+/// Trials a chunk of a test runs at most: tests are spread over threads in chunks of this many.
+pub(crate) const TRIALS_PER_CHUNK: usize = 250;
+
+/// The trials `range` of a test of `learner` on `tests` (see [`evaluate_with`]), in order:
+/// `None` for a trial that could not be carried out. Each trial draws camera noise from its
+/// own stream (the test seed, the step and the trial's index), so a chunk gives the same
+/// records wherever and whenever it runs.
+pub(crate) fn trial_records<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
+    learner: &Learner<IN, OUT>,
+    plant: &P,
+    tests: &[Cylinder],
+    signals: Option<&[Option<SVector<f64, IN>>]>,
+    evaluation: &EvaluationConfig,
+    range: std::ops::Range<usize>,
+) -> TrialRecords {
     let depth = learner.som().depth();
     let seed = evaluation.seed ^ (learner.step() as u64).rotate_left(32);
     // Camera noise in tests comes from streams of its own (one per trial), so tests never disturb
@@ -224,10 +264,13 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
     let exact = signals.is_some();
     let corrections = evaluation.corrections;
     let report = &evaluation.report_corrections;
-    let one = |shared: &mut ChaCha8Rng, (i, cylinder): (usize, &Cylinder)| -> Option<TrialRecord> {
+    let mut shared = ChaCha8Rng::seed_from_u64(seed);
+    let mut reported = Vec::with_capacity(report.len() * range.len());
+    let mut one = |i: usize| -> Option<TrialRecord> {
+        let cylinder = &tests[i];
         let mut own;
         let rng = if exact {
-            shared
+            &mut shared
         } else {
             own = ChaCha8Rng::seed_from_u64(seed);
             own.set_stream(i as u64);
@@ -250,10 +293,8 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             rng,
         )
         .ok()?;
-        let mut reported = [(0.0, 0.0); MAX_REPORTED_CORRECTIONS];
-        for (r, e) in reported.iter_mut().zip(&errors).take(report.len()) {
-            *r = (e.position, e.orientation_deg.unwrap_or(0.0));
-        }
+        reported
+            .extend(errors[..report.len()].iter().map(|e| (e.position, e.orientation_deg.unwrap_or(0.0))));
         let mut quantisation = [0.0; nested_som::MAX_DEPTH];
         for (k, q) in quantisation.iter_mut().enumerate().take(depth) {
             *q = learner.som().distance(k, outcome.trial.winner.node(k), outcome.trial.target.as_slice());
@@ -264,24 +305,27 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             orientation: outcome.error.orientation_deg.unwrap_or(0.0),
             gross_orientation: outcome.gross_error.orientation_deg.unwrap_or(0.0),
             quantisation,
-            reported,
         })
     };
-    let records: Vec<Option<TrialRecord>> = match pool {
-        Some(pool) => {
-            use rayon::prelude::*;
-            pool.install(|| {
-                tests.par_iter().enumerate().map_init(|| ChaCha8Rng::seed_from_u64(seed), one).collect()
-            })
-        }
-        None => {
-            let mut shared = ChaCha8Rng::seed_from_u64(seed);
-            tests.iter().enumerate().map(|t| one(&mut shared, t)).collect()
-        }
-    };
+    let trials = range.map(&mut one).collect();
+    TrialRecords { trials, reported }
+}
+
+/// The test of `learner` from the records of all its trials, in test-set order (one run of
+/// trials after the other): the means are summed in that order, so they do not depend on how
+/// the trials were spread.
+pub(crate) fn summarise<const IN: usize, const OUT: usize>(
+    learner: &Learner<IN, OUT>,
+    records: &[TrialRecords],
+    world: &World,
+    evaluation: &EvaluationConfig,
+    has_orientation: bool,
+) -> Evaluation {
+    let depth = learner.som().depth();
+    let report = &evaluation.report_corrections;
     let mut quantisation = vec![0.0; depth];
     let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
-    for r in &records {
+    for r in records.iter().flat_map(|r| &r.trials) {
         let Some(r) = r else {
             failed += 1;
             continue;
@@ -300,9 +344,9 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
         .iter()
         .enumerate()
         .map(|(i, &k)| {
-            let done = records.iter().flatten();
-            let mut positions: Vec<f64> = done.clone().map(|r| r.reported[i].0).collect();
-            let orientation = has_orientation.then(|| done.map(|r| r.reported[i].1).sum::<f64>());
+            let done = records.iter().flat_map(|r| r.reported.iter().skip(i).step_by(report.len()));
+            let mut positions: Vec<f64> = done.clone().map(|r| r.0).collect();
+            let orientation = has_orientation.then(|| done.map(|r| r.1).sum::<f64>());
             CorrectionsError::from_errors(k, &mut positions, orientation, world.workspace().length())
         })
         .collect();
@@ -345,9 +389,9 @@ pub fn corrections_errors(
             format!("{ks:?} must be 1 to {MAX_REPORTED_CORRECTIONS} increasing numbers from 1"),
         )));
     }
-    let ends = crate::special_end(experiment)?;
+    let (rule, _) = crate::special_end::special_end_rule(experiment)?;
     let world = experiment.world();
-    let plant = grasp::GripperPlant::new(world, experiment.config().learner.slide, ends.rule);
+    let plant = grasp::GripperPlant::new(world, experiment.config().learner.slide, rule);
     let tests = test_set(experiment);
     let signals = exact_signals(&plant, &tests);
     Ok(evaluate_with(learner, &plant, world, &tests, signals.as_deref(), &evaluation, true, pool)

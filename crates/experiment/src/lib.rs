@@ -6,12 +6,14 @@ mod checkpoint;
 mod config;
 mod evaluate;
 mod floor;
+mod helpers;
 pub mod limits;
 mod load;
 mod run;
 mod saved;
 mod special_end;
 mod summary;
+mod testing;
 mod train;
 
 pub use changes::{Adaptation, Change, Link, RECOVERY_FACTOR, WorldChange, adaptation};

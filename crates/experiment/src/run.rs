@@ -13,7 +13,8 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
-use crate::special_end::{SpecialEndReport, special_end};
+use crate::helpers::Helpers;
+use crate::special_end::{SpecialEndReport, special_end_rule, with_agreements};
 use crate::train::{Start, Trained, Training, train};
 use crate::{Controller, Evaluation, Experiment, test_set};
 
@@ -87,8 +88,6 @@ pub enum RunError {
         /// Why the last one failed.
         last: String,
     },
-    /// The thread pool for the tests could not be made.
-    ThreadPool(String),
     /// The calibration phase of a learned special-end rule failed.
     Calibration(String),
 }
@@ -102,7 +101,6 @@ impl fmt::Display for RunError {
             Self::Unseen { in_a_row, last } => {
                 write!(f, "{in_a_row} training cylinders in a row not carried out: {last}")
             }
-            Self::ThreadPool(e) => write!(f, "thread pool: {e}"),
             Self::Calibration(e) => write!(f, "calibration: {e}"),
         }
     }
@@ -113,8 +111,11 @@ impl std::error::Error for RunError {}
 /// How to run an experiment (nothing here changes its results).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunOptions {
-    /// Threads for the tests (1: all on the calling thread). Results are the same for any
-    /// number.
+    /// Threads for the run (1: everything on the calling thread): training stays on the
+    /// calling thread, the tests (in chunks of 250 trials, each on a copy of the learner) and
+    /// the special-end agreement run beside it on the others, and whoever waits for a result
+    /// works on them too. Results, and the order the observer hears of the tests, are the
+    /// same for any number.
     pub threads: usize,
     /// Offer a checkpoint ([`Event::Checkpoint`]) after every this many training steps.
     pub checkpoint_every: Option<usize>,
@@ -181,7 +182,7 @@ pub fn run(experiment: &Experiment, observer: &mut dyn FnMut(Event<'_>)) -> Resu
 /// As [`run`], with options and an observer that may stop the run.
 ///
 /// # Errors
-/// As [`run`], for options of zero, and if the thread pool cannot be made.
+/// As [`run`], and for options of zero.
 pub fn run_with_options(
     experiment: &Experiment,
     options: &RunOptions,
@@ -238,16 +239,16 @@ fn drive<'a>(
     if options.checkpoint_every == Some(0) {
         return Err(RunError::Options(ConfigError::new("checkpoint_every", "must be at least 1")));
     }
-    let pool = if options.threads > 1 {
-        Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(options.threads)
-                .build()
-                .map_err(|e| RunError::ThreadPool(e.to_string()))?,
-        )
-    } else {
-        None
-    };
+    Helpers::run(options.threads, |helpers| drive_with(experiment, from, options, helpers, observer))
+}
+
+fn drive_with<'a>(
+    experiment: &'a Experiment,
+    from: Start,
+    options: &RunOptions,
+    helpers: &Helpers<'a>,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+) -> Result<Outcome, RunError> {
     let config = experiment.config();
     // Grasps are tested in the world at the end of training.
     let world = &experiment.worlds().last().expect("a run has a world").1;
@@ -258,12 +259,18 @@ fn drive<'a>(
     let every = options.checkpoint_every;
     match experiment.controller() {
         Controller::Gripper(controller) => {
-            let ends = special_end(experiment)?;
-            let (slide, rule) = (config.learner.slide, ends.rule);
+            let (rule, calibration) = special_end_rule(experiment)?;
+            // The rule's agreement with the branch is measured beside training.
+            let (agreed, agreement) = std::sync::mpsc::channel();
+            helpers.give(Box::new(move || {
+                // The receiver waits for it below, unless the run stops first.
+                let _ = agreed.send(with_agreements(experiment, rule, calibration));
+            }));
+            let slide = config.learner.slide;
             let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
             let centre_in = move |w: &'a World| GripperPlant::new(w, 0.0, rule);
             let (slid, centre) = (slid_in(world), centre_in(world));
-            let setup = Training { experiment, controller, plant: &slid_in, pool: pool.as_ref(), snapshots };
+            let setup = Training { experiment, controller, plant: &slid_in, helpers, snapshots };
             let trained = match config.learner.training {
                 crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
                     l.train_step(&GripperPlant::new(w, slide, rule), c, rng)
@@ -284,7 +291,14 @@ fn drive<'a>(
                 Trained::Finished(report, learner, end) => (*report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
-            report.special_end = Some(Box::new(ends));
+            report.special_end = Some(Box::new(loop {
+                if let Ok(ends) = agreement.try_recv() {
+                    break ends;
+                }
+                if !helpers.help() {
+                    break agreement.recv().expect("the agreement job runs once");
+                }
+            }));
             if let Some(strategy) = experiment.grasp() {
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.
@@ -337,7 +351,7 @@ fn drive<'a>(
                         experiment,
                         controller,
                         plant: &centre_in,
-                        pool: pool.as_ref(),
+                        helpers,
                         snapshots: vec![config.steps],
                     };
                     // Its steps are not the run's: the observer is asked, every step, whether
@@ -369,7 +383,7 @@ fn drive<'a>(
         }
         Controller::Wrist(controller) => {
             let plant_in = |w: &'a World| wrist_plant(w);
-            let setup = Training { experiment, controller, plant: &plant_in, pool: pool.as_ref(), snapshots };
+            let setup = Training { experiment, controller, plant: &plant_in, helpers, snapshots };
             match train(&setup, from, every, observer, &mut |l, w, c, rng| {
                 l.train_step(&wrist_plant(w), c, rng)
             })? {

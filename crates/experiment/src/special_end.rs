@@ -39,27 +39,35 @@ const AGREEMENT_STREAM: u64 = 0xa9;
 /// # Errors
 /// If the calibration fails.
 pub fn special_end(experiment: &Experiment) -> Result<SpecialEndReport, RunError> {
+    let (rule, calibration) = special_end_rule(experiment)?;
+    Ok(with_agreements(experiment, rule, calibration))
+}
+
+/// The rule of [`special_end`] and its calibration, without the agreements.
+pub(crate) fn special_end_rule(experiment: &Experiment) -> Result<(EndRule, Option<Calibration>), RunError> {
     let config = experiment.config();
-    let world = experiment.world();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     rng.set_stream(CALIBRATION_STREAM);
-    let (rule, calibration) = match config.learner.special_end {
+    Ok(match config.learner.special_end {
         SpecialEnd::Book => (EndRule::Book, None),
         SpecialEnd::Learned { postures } => {
-            let c = grasp::calibrate(world, postures, &mut rng)
+            let c = grasp::calibrate(experiment.world(), postures, &mut rng)
                 .map_err(|e| RunError::Calibration(e.to_string()))?;
             (c.rule, Some(c))
         }
-    };
-    let agreement = |rule: &EndRule| {
-        let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed);
-        rng.set_stream(AGREEMENT_STREAM);
-        grasp::branch_agreement(world, rule, AGREEMENT_AXES, &mut rng)
-    };
-    Ok(SpecialEndReport {
-        rule,
-        calibration,
-        agreement_with_branch: agreement(&rule),
-        book_agreement_with_branch: agreement(&EndRule::Book),
     })
+}
+
+/// [`special_end`] of a rule already learned: its agreement with the branch and the book's,
+/// measured on the same random cylinders.
+pub(crate) fn with_agreements(
+    experiment: &Experiment,
+    rule: EndRule,
+    calibration: Option<Calibration>,
+) -> SpecialEndReport {
+    let mut rng = ChaCha8Rng::seed_from_u64(experiment.config().evaluation.seed);
+    rng.set_stream(AGREEMENT_STREAM);
+    let [agreement_with_branch, book_agreement_with_branch] =
+        grasp::branch_agreements(experiment.world(), [&rule, &EndRule::Book], AGREEMENT_AXES, &mut rng);
+    SpecialEndReport { rule, calibration, agreement_with_branch, book_agreement_with_branch }
 }

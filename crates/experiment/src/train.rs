@@ -1,6 +1,8 @@
 //! **The trial loop**: training steps on random cylinders, a test every so many steps with
-//! learning paused, snapshots for the figures and checkpoints, from the start or from a
+//! learning paused (at once, or beside training: `testing.rs`), snapshots for the figures and checkpoints, from the start or from a
 //! checkpoint.
+
+use std::sync::Arc;
 
 use grasp::{Cylinder, TrialError, World, WorldPlant};
 use local_linear_map::{ControllerConfig, Learner};
@@ -8,7 +10,9 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CHECKPOINT_VERSION, Checkpoint, RngState};
-use crate::evaluate::{evaluate_with, exact_signals};
+use crate::evaluate::exact_signals;
+use crate::helpers::Helpers;
+use crate::testing::{Current, Tests};
 use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot, test_set};
 
 /// Training cylinders in a row that may fail (not seen) before a run gives up.
@@ -24,7 +28,8 @@ pub(crate) struct Training<'s, 'w, const IN: usize, const OUT: usize, P> {
     pub(crate) controller: &'s ControllerConfig<IN, OUT>,
     /// The plant tests observe (the learned point's), in a world of the experiment.
     pub(crate) plant: &'s dyn Fn(&'w World) -> P,
-    pub(crate) pool: Option<&'s rayon::ThreadPool>,
+    /// Where the tests run: on the training thread, or beside it.
+    pub(crate) helpers: &'s Helpers<'w>,
     /// Steps after which the network is kept for the figures, sorted, the last step included.
     pub(crate) snapshots: Vec<usize>,
 }
@@ -48,51 +53,30 @@ pub(crate) enum Start {
 
 /// The training loop with its tests and snapshots, from the start, a checkpoint or a learned
 /// state. Before the training step after a change's step, the world changes: a test in the old
-/// world (if that step had none), the change, a test in the new world.
+/// world (if that step had none), the change, a test in the new world. With helpers the tests
+/// run beside training, each on a copy of the learner; the report is the same.
 #[allow(clippy::too_many_lines)]
-pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
+pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Send + Sync + 'w>(
     setup: &Training<'_, 'w, IN, OUT, P>,
     from: Start,
     checkpoint_every: Option<usize>,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
     step_fn: &mut StepFn<'_, IN, OUT>,
 ) -> Result<Trained<IN, OUT>, RunError> {
-    let Training { experiment, controller, plant: plant_in, pool, snapshots } = setup;
+    let Training { experiment, controller, plant: plant_in, helpers, snapshots } = setup;
     let experiment: &'w Experiment = experiment;
     let config = experiment.config();
-    let tests = test_set(experiment);
-    let has_orientation = config.task.has_orientation();
-    // The world in effect, its plant and (for exact cameras) the test set's signals in it.
-    struct Current<'w, P, const IN: usize> {
-        index: usize,
-        world: &'w World,
-        plant: P,
-        signals: Option<Vec<Option<nalgebra::SVector<f64, IN>>>>,
-    }
-    let current_at = |index: usize| {
-        let world = &experiment.worlds()[index].1;
-        let plant = plant_in(world);
-        let signals = exact_signals(&plant, &tests);
-        Current { index, world, plant, signals }
-    };
-    let test = |learner: &Learner<IN, OUT>,
-                now: &Current<'_, P, IN>,
-                report: &mut RunReport,
-                observer: &mut dyn FnMut(Event<'_>) -> Control| {
-        let mut e = evaluate_with(
-            learner,
-            &now.plant,
-            now.world,
-            &tests,
-            now.signals.as_deref(),
-            &config.evaluation,
-            has_orientation,
-            *pool,
-        );
-        e.world = now.index;
-        observer(Event::Evaluated(&e));
-        report.evaluations.push(e);
-    };
+    let cylinders: Arc<[Cylinder]> = test_set(experiment).into();
+    let worlds = experiment
+        .worlds()
+        .iter()
+        .map(|(_, world)| {
+            let plant = plant_in(world);
+            let signals = exact_signals(&plant, &cylinders);
+            Current { world, plant, signals }
+        })
+        .collect();
+    let mut tests = Tests::new(helpers, worlds, cylinders, &config.evaluation, config.task.has_orientation());
     let snap = |learner: &Learner<IN, OUT>, report: &mut RunReport| {
         if snapshots.binary_search(&learner.step()).is_ok() {
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
@@ -116,16 +100,21 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
     // The world of the step before the next: a run resumed exactly at a change's step has not
     // made the change yet.
     let mut now;
+    let worlds = Arc::clone(&tests.worlds);
     let (mut learner, mut rng, mut report, mut unseen_in_a_row, mut detector) = match from {
         Start::Fresh => {
-            now = current_at(0);
+            now = 0;
             let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-            let world = now.world;
-            let learner =
-                Learner::<IN, OUT>::new(controller, &now.plant, |rng| world.sample_cylinder(rng), &mut rng)
-                    .map_err(|e| RunError::Init(e.to_string()))?;
+            let world = worlds[now].world;
+            let learner = Learner::<IN, OUT>::new(
+                controller,
+                &worlds[now].plant,
+                |rng| world.sample_cylinder(rng),
+                &mut rng,
+            )
+            .map_err(|e| RunError::Init(e.to_string()))?;
             let mut report = empty_report();
-            test(&learner, &now, &mut report, observer);
+            tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
             (learner, rng, report, 0, None)
         }
@@ -135,9 +124,9 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
             }
-            now = current_at(experiment.world_index_after(learner.step().saturating_sub(1)));
+            now = experiment.world_index_after(learner.step().saturating_sub(1));
             let mut report = empty_report();
-            test(&learner, &now, &mut report, observer);
+            tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
             (learner, ChaCha8Rng::seed_from_u64(config.seed), report, 0, None)
         }
@@ -148,7 +137,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
             }
-            now = current_at(experiment.world_index_after(learner.step().saturating_sub(1)));
+            now = experiment.world_index_after(learner.step().saturating_sub(1));
             let report = RunReport {
                 evaluations: cp.evaluations,
                 snapshots: cp.snapshots,
@@ -181,16 +170,18 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
     };
     while learner.step() < config.steps {
         let index = experiment.world_index_after(learner.step());
-        if index != now.index {
+        if index != now {
             let step = learner.step();
-            if report.evaluations.last().is_none_or(|e| e.step != step || e.world != now.index) {
-                test(&learner, &now, &mut report, observer);
+            let last = tests.last.or_else(|| report.evaluations.last().map(|e| (e.step, e.world)));
+            if last != Some((step, now)) {
+                tests.give(&learner, now, &mut report, observer);
             }
-            now = current_at(index);
-            test(&learner, &now, &mut report, observer);
+            now = index;
+            tests.give(&learner, now, &mut report, observer);
         }
-        let cylinder = now.world.sample_cylinder(&mut rng);
-        match step_fn(&mut learner, now.world, &cylinder, &mut rng) {
+        let world = worlds[now].world;
+        let cylinder = world.sample_cylinder(&mut rng);
+        match step_fn(&mut learner, world, &cylinder, &mut rng) {
             Ok(_) => unseen_in_a_row = 0,
             Err(e) => {
                 report.skipped_steps += 1;
@@ -211,22 +202,28 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
         let step = learner.step();
         let control = observer(Event::Step(step, config.steps));
         if step % config.evaluation.every == 0 || step == config.steps {
-            test(&learner, &now, &mut report, observer);
+            tests.give(&learner, now, &mut report, observer);
         }
         snap(&learner, &mut report);
         if step < config.steps {
+            let checkpointing = checkpoint_every.is_some_and(|n| step % n == 0);
+            if control == Control::Stop || checkpointing {
+                // A checkpoint holds every test so far.
+                tests.collect(&mut report, observer, true);
+            }
             if control == Control::Stop {
                 return Ok(Trained::Stopped(Box::new(
                     checkpoint(&learner, &rng, &report, unseen_in_a_row, detector).sealed(),
                 )));
             }
-            if checkpoint_every.is_some_and(|n| step % n == 0) {
+            if checkpointing {
                 observer(Event::Checkpoint(
                     &checkpoint(&learner, &rng, &report, unseen_in_a_row, detector).sealed(),
                 ));
             }
         }
     }
+    tests.collect(&mut report, observer, true);
     let end = Box::new(checkpoint(&learner, &rng, &report, unseen_in_a_row, detector));
     report.learner = Some(learner.state());
     Ok(Trained::Finished(Box::new(report), Box::new(learner), end))

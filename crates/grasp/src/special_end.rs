@@ -252,9 +252,20 @@ pub fn branch_sign(world: &World, centre: &nalgebra::Point3<f64>, axis: &Vector3
 /// uniform on the sphere) whose special end by `rule`, from exact images, is the branch's
 /// ([`branch_sign`]). Cylinders the cameras cannot see are drawn again.
 pub fn branch_agreement<R: Rng + ?Sized>(world: &World, rule: &EndRule, n: usize, rng: &mut R) -> f64 {
+    branch_agreements(world, [rule], n, rng)[0]
+}
+
+/// [`branch_agreement`] of several rules on the same cylinders (each rule's share is the one
+/// [`branch_agreement`] gives from the same generator): the cylinders are drawn and seen once.
+pub fn branch_agreements<R: Rng + ?Sized, const N: usize>(
+    world: &World,
+    rules: [&EndRule; N],
+    n: usize,
+    rng: &mut R,
+) -> [f64; N] {
     let rig = world.rig();
     let half = 0.5 * world.cylinder().length;
-    let mut agree = 0usize;
+    let mut agree = [0usize; N];
     let mut done = 0usize;
     let mut draws = 0usize;
     while done < n && draws < 10 * n.max(1) {
@@ -269,11 +280,15 @@ pub fn branch_agreement<R: Rng + ?Sized>(world: &World, rule: &EndRule, n: usize
             continue;
         };
         done += 1;
-        if rule.sign(&u, &(a - b)) == branch_sign(world, &centre, &axis) {
-            agree += 1;
+        let branch = branch_sign(world, &centre, &axis);
+        let bar = a - b;
+        for (count, rule) in agree.iter_mut().zip(rules) {
+            if rule.sign(&u, &bar) == branch {
+                *count += 1;
+            }
         }
     }
-    agree as f64 / done.max(1) as f64
+    agree.map(|a| a as f64 / done.max(1) as f64)
 }
 
 #[cfg(test)]
@@ -307,6 +322,17 @@ mod tests {
             }
         }
         assert!(checked > 1000);
+    }
+
+    #[test]
+    fn several_rules_measured_at_once_agree_as_measured_alone() {
+        let world = World::default();
+        let cal = calibrate(&world, 200, &mut ChaCha8Rng::seed_from_u64(5)).expect("calibrates");
+        let alone = |rule: &EndRule| branch_agreement(&world, rule, 3000, &mut ChaCha8Rng::seed_from_u64(9));
+        let both =
+            branch_agreements(&world, [&cal.rule, &EndRule::Book], 3000, &mut ChaCha8Rng::seed_from_u64(9));
+        assert_eq!(both, [alone(&cal.rule), alone(&EndRule::Book)]);
+        assert_ne!(both[0], both[1], "the rules differ on some axes");
     }
 
     #[test]

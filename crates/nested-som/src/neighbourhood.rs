@@ -281,12 +281,15 @@ fn fill_dense(levels: &[Level], factors: &[Vec<f64>], active: &mut [NodeWeights]
             current.nodes.extend(0..level.nodes as u32);
             current.dense = true;
         }
-        current.weights.clear();
+        // Every node has a weight: the array keeps its length from step to step.
+        current.weights.resize(level.nodes, 0.0);
         if k == 0 {
-            current.weights.extend_from_slice(f);
+            current.weights.copy_from_slice(f);
         } else {
-            for &h in &above[k - 1].weights {
-                current.weights.extend(f.iter().map(|&fl| crate::lattice::flush(h * fl)));
+            for (out, &h) in current.weights.chunks_exact_mut(f.len()).zip(&above[k - 1].weights) {
+                for (o, &fl) in out.iter_mut().zip(f) {
+                    *o = crate::lattice::flush(h * fl);
+                }
             }
         }
     }

@@ -1,10 +1,12 @@
 //! Integration tests of the experiment crate: short learning runs with asserted error bounds,
+//! tests beside training on several threads,
 //! the grasp strategy, checkpoints and resuming, the one config check, no allocation in the
 //! hot path.
 
 mod adaptation;
 #[allow(unsafe_code)] // the counting allocator of the no-allocation test
 mod allocation;
+mod beside;
 mod beyond;
 mod grasping;
 mod reaching;

@@ -1,0 +1,180 @@
+//! The tests of a training loop: each run at once on the training thread, or given to the
+//! helper threads as chunks of trials on a copy of the learner and put together in order as
+//! they come back.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, mpsc};
+
+use grasp::{Cylinder, World, WorldPlant};
+use local_linear_map::Learner;
+use nalgebra::SVector;
+
+use crate::evaluate::{TRIALS_PER_CHUNK, TrialRecords, summarise, trial_records};
+use crate::helpers::Helpers;
+use crate::{Control, Evaluation, Event, RunReport};
+
+/// A world of the experiment, its plant and (for exact cameras) the test set's signals in it.
+pub(crate) struct Current<'w, P, const IN: usize> {
+    pub(crate) world: &'w World,
+    pub(crate) plant: P,
+    pub(crate) signals: Option<Vec<Option<SVector<f64, IN>>>>,
+}
+
+/// A chunk of a test done: the test's number, the chunk's, its trials' records.
+type Chunk = (usize, usize, TrialRecords);
+
+/// A test under way beside training: the copy of the learner it tests, the world's index, the
+/// records of its chunks as they come.
+struct Pending<const IN: usize, const OUT: usize> {
+    learner: Arc<Learner<IN, OUT>>,
+    world: usize,
+    chunks: Vec<Option<TrialRecords>>,
+}
+
+/// The tests of a training loop: each run at once on the training thread, or given to the
+/// helpers as chunks of trials on a copy of the learner and put together in order as they come
+/// back. Either way the report gets the same tests in the same order.
+pub(crate) struct Tests<'s, 'w, P, const IN: usize, const OUT: usize> {
+    helpers: &'s Helpers<'w>,
+    /// Every world of the experiment, by index.
+    pub(crate) worlds: Arc<Vec<Current<'w, P, IN>>>,
+    cylinders: Arc<[Cylinder]>,
+    evaluation: &'w crate::EvaluationConfig,
+    has_orientation: bool,
+    /// The number the next test given gets, and the number of the oldest one pending.
+    next: usize,
+    pending: VecDeque<Pending<IN, OUT>>,
+    sender: mpsc::Sender<Chunk>,
+    done: mpsc::Receiver<Chunk>,
+    /// The step and world of the last test given.
+    pub(crate) last: Option<(usize, usize)>,
+}
+
+impl<'s, 'w, P, const IN: usize, const OUT: usize> Tests<'s, 'w, P, IN, OUT>
+where
+    P: WorldPlant<IN, OUT> + Send + Sync + 'w,
+{
+    /// The tests of a loop on `cylinders` in `worlds`, run by `helpers`.
+    pub(crate) fn new(
+        helpers: &'s Helpers<'w>,
+        worlds: Vec<Current<'w, P, IN>>,
+        cylinders: Arc<[Cylinder]>,
+        evaluation: &'w crate::EvaluationConfig,
+        has_orientation: bool,
+    ) -> Self {
+        let (sender, done) = mpsc::channel();
+        Self {
+            helpers,
+            worlds: Arc::new(worlds),
+            cylinders,
+            evaluation,
+            has_orientation,
+            next: 0,
+            pending: VecDeque::new(),
+            sender,
+            done,
+            last: None,
+        }
+    }
+
+    /// Tests `learner` in world `index`: at once, or beside training (see [`Tests::collect`]).
+    pub(crate) fn give(
+        &mut self,
+        learner: &Learner<IN, OUT>,
+        index: usize,
+        report: &mut RunReport,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+    ) {
+        self.last = Some((learner.step(), index));
+        if !self.helpers.beside() {
+            let now = &self.worlds[index];
+            let records = trial_records(
+                learner,
+                &now.plant,
+                &self.cylinders,
+                now.signals.as_deref(),
+                self.evaluation,
+                0..self.cylinders.len(),
+            );
+            self.finish(learner, index, &[records], report, observer);
+            return;
+        }
+        let learner = Arc::new(learner.clone());
+        let n = self.cylinders.len();
+        let chunks = n.div_ceil(TRIALS_PER_CHUNK).max(1);
+        for chunk in 0..chunks {
+            let (worlds, cylinders, learner) =
+                (Arc::clone(&self.worlds), Arc::clone(&self.cylinders), Arc::clone(&learner));
+            let (evaluation, sender, test) = (self.evaluation, self.sender.clone(), self.next);
+            let range = (chunk * TRIALS_PER_CHUNK).min(n)..((chunk + 1) * TRIALS_PER_CHUNK).min(n);
+            self.helpers.give(Box::new(move || {
+                let now = &worlds[index];
+                let records = trial_records(
+                    &learner,
+                    &now.plant,
+                    &cylinders,
+                    now.signals.as_deref(),
+                    evaluation,
+                    range,
+                );
+                // The receiver outlives every job: the loop collects all tests before it ends.
+                let _ = sender.send((test, chunk, records));
+            }));
+        }
+        self.pending.push_back(Pending {
+            learner,
+            world: index,
+            chunks: (0..chunks).map(|_| None).collect(),
+        });
+        self.next += 1;
+        self.collect(report, observer, false);
+    }
+
+    /// Puts the tests whose chunks have all come back into the report, in order, telling the
+    /// observer of each; with `wait`, until none is pending, working on the helpers' queue
+    /// meanwhile.
+    pub(crate) fn collect(
+        &mut self,
+        report: &mut RunReport,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+        wait: bool,
+    ) {
+        loop {
+            while let Ok(chunk) = self.done.try_recv() {
+                self.file(chunk);
+            }
+            while self.pending.front().is_some_and(|p| p.chunks.iter().all(Option::is_some)) {
+                let p = self.pending.pop_front().expect("a test is pending");
+                let records: Vec<TrialRecords> = p.chunks.into_iter().flatten().collect();
+                self.finish(&p.learner, p.world, &records, report, observer);
+            }
+            if !wait || self.pending.is_empty() {
+                return;
+            }
+            if !self.helpers.help() {
+                let chunk = self.done.recv().expect("the loop holds a sender");
+                self.file(chunk);
+            }
+        }
+    }
+
+    fn file(&mut self, (test, chunk, records): Chunk) {
+        let first = self.next - self.pending.len();
+        self.pending[test - first].chunks[chunk] = Some(records);
+    }
+
+    fn finish(
+        &self,
+        learner: &Learner<IN, OUT>,
+        index: usize,
+        records: &[TrialRecords],
+        report: &mut RunReport,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+    ) {
+        let world = self.worlds[index].world;
+        let mut e: Evaluation = summarise(learner, records, world, self.evaluation, self.has_orientation);
+        e.world = index;
+        observer(Event::Evaluated(&e));
+        report.evaluations.push(e);
+    }
+}
