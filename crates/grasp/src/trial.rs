@@ -97,6 +97,7 @@ pub fn measured_trial<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>,
 /// # Panics
 /// If `errors` is shorter than `report`.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn measured_trial_reporting<
     const IN: usize,
     const OUT: usize,

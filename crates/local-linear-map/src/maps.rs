@@ -204,7 +204,17 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         target: &SVector<f64, IN>,
         prototype: &SVector<f64, IN>,
     ) -> SVector<f64, OUT> {
-        self.phi(leaf) + self.matrix(leaf) * (target - prototype)
+        self.phi(leaf) + self.times(leaf, &(target - prototype))
+    }
+
+    /// `A v` of `leaf`, without copying the matrix out of the store (f32 values are widened
+    /// exactly, as by [`LocalLinearMaps::matrix`]).
+    #[inline]
+    fn times(&self, leaf: usize, v: &SVector<f64, IN>) -> SVector<f64, OUT> {
+        match &self.store {
+            Store::F64 { a, .. } => &a[leaf] * v,
+            Store::F32 { a, .. } => a[leaf].cast::<f64>() * v,
+        }
     }
 
     /// The corrective move (12.9), `dphi = gain A (target - observed)`; the book's (12.9) has
@@ -217,7 +227,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         observed: &SVector<f64, IN>,
         gain: f64,
     ) -> SVector<f64, OUT> {
-        gain * (self.matrix(leaf) * (target - observed))
+        gain * self.times(leaf, &(target - observed))
     }
 
     /// The improved estimates (12.10), in the rank-one form:

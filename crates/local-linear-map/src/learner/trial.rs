@@ -84,6 +84,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
     ///
     /// # Errors
     /// As [`Learner::trial_from`].
+    #[inline]
     pub fn trial_visiting<P: Plant<IN, OUT>, R: Rng + ?Sized>(
         &self,
         plant: &P,
