@@ -7,6 +7,7 @@ mod persist;
 mod schedule;
 mod som;
 mod spec;
+mod wide;
 mod winner;
 
 pub use lattice::Lattice;

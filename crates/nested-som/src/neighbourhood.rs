@@ -239,12 +239,7 @@ impl NestedSom {
 fn blend<const L: usize>(weights: &mut [f64], x: &[f64], active: &NodeWeights, rate: f64) {
     let x: &[f64; L] = x.try_into().expect("slice of the level's input length");
     if active.dense {
-        for (w, &h) in weights.chunks_exact_mut(L).zip(&active.weights) {
-            let c = rate * h;
-            for (wi, xi) in w.iter_mut().zip(x) {
-                *wi += c * (xi - *wi);
-            }
-        }
+        crate::wide::blend_dense(weights, x, &active.weights, rate);
     } else {
         for (&node, &h) in active.nodes.iter().zip(&active.weights) {
             let node = node as usize;
@@ -286,11 +281,7 @@ fn fill_dense(levels: &[Level], factors: &[Vec<f64>], active: &mut [NodeWeights]
         if k == 0 {
             current.weights.copy_from_slice(f);
         } else {
-            for (out, &h) in current.weights.chunks_exact_mut(f.len()).zip(&above[k - 1].weights) {
-                for (o, &fl) in out.iter_mut().zip(f) {
-                    *o = crate::lattice::flush(h * fl);
-                }
-            }
+            crate::wide::outer(&mut current.weights, &above[k - 1].weights, f);
         }
     }
 }

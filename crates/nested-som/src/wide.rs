@@ -1,0 +1,154 @@
+//! The exact update's two dense loops over every node, the weights' move `w += rate h (x - w)`
+//! and the neighbourhood products of a level (the outer product of its parents' products and
+//! its own factors), compiled for the default target and, on x86-64, with AVX2 (one unit of a
+//! 4-D input a vector), the one used chosen at run time (`VISUOMOTOR_KERNEL=portable` asks for
+//! the default target's, as for the output update of `local-linear-map`).
+//!
+//! Both compute every value with the same rounded operations in the same order (no fused
+//! multiply-add, which Rust does not form by itself), so the results are bit-identical on
+//! every CPU; the tests compare the two.
+//!
+//! Why this file allows `unsafe`: calling a function compiled for a CPU feature the caller was
+//! not compiled with is `unsafe` in Rust; each call here follows the run-time check that the
+//! CPU has it.
+#![allow(unsafe_code)]
+
+use std::sync::OnceLock;
+
+use crate::lattice::flush;
+
+/// Whether the AVX2 code runs: the CPU has AVX2 and `VISUOMOTOR_KERNEL` does not ask for the
+/// portable code. Decided once per process.
+fn avx2() -> bool {
+    static AVX2: OnceLock<bool> = OnceLock::new();
+    *AVX2.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        let has = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        has && std::env::var("VISUOMOTOR_KERNEL").map_or(true, |k| k.trim() != "portable")
+    })
+}
+
+/// `w += rate h (x - w)` for every unit `w` (of `L` weights) with its factor `h`.
+#[inline(always)]
+fn blend_body<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+    for (w, &h) in weights.chunks_exact_mut(L).zip(h) {
+        let w: &mut [f64; L] = w.try_into().expect("chunks of L");
+        let c = rate * h;
+        for i in 0..L {
+            w[i] += c * (x[i] - w[i]);
+        }
+    }
+}
+
+/// `out[p * n + j] = flush(parents[p] * f[j])`, `n = f.len()`.
+#[inline(always)]
+fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
+    for (out, &h) in out.chunks_exact_mut(f.len()).zip(parents) {
+        for (o, &fl) in out.iter_mut().zip(f) {
+            *o = flush(h * fl);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn blend_avx2<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+    blend_body(weights, x, h, rate);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn outer_avx2(out: &mut [f64], parents: &[f64], f: &[f64]) {
+    outer_body(out, parents, f);
+}
+
+/// The dense weight update of a level of `L`-D inputs: unit `i` moves by `rate h[i]`.
+pub(crate) fn blend_dense<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+    blend_with(avx2(), weights, x, h, rate);
+}
+
+fn blend_with<const L: usize>(wide: bool, weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+    #[cfg(target_arch = "x86_64")]
+    if wide {
+        // SAFETY: `wide` is true only where the CPU has AVX2 (`avx2()`, or the tests' check).
+        unsafe { blend_avx2(weights, x, h, rate) };
+        return;
+    }
+    let _ = wide;
+    blend_body(weights, x, h, rate);
+}
+
+/// A level's neighbourhood products from its parents' and its own factors `f`: `out` has
+/// `parents.len() * f.len()` values, parent by parent.
+pub(crate) fn outer(out: &mut [f64], parents: &[f64], f: &[f64]) {
+    outer_with(avx2(), out, parents, f);
+}
+
+fn outer_with(wide: bool, out: &mut [f64], parents: &[f64], f: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if wide {
+        // SAFETY: as in `blend_with`.
+        unsafe { outer_avx2(out, parents, f) };
+        return;
+    }
+    let _ = wide;
+    outer_body(out, parents, f);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values of many magnitudes and both signs, from a fixed generator.
+    fn values(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                (u - 0.5) * 10f64.powi(((s >> 3) % 9) as i32 - 4)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_avx2_loops_give_the_portable_bits() {
+        #[cfg(target_arch = "x86_64")]
+        let has = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        if !has {
+            eprintln!("no AVX2 on this CPU: only the portable loops run");
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for units in [0, 1, 3, 9, 56, 504] {
+            let h: Vec<f64> = (0..units)
+                .map(|i| (-(i as f64) * 0.37).exp() * 1e-300_f64.powf((i % 3) as f64 / 2.0))
+                .collect();
+            let x = [0.3, -1.7, 2e-3, 5.0];
+            let start = values(4 * units, units as u64);
+            let run = |wide: bool| {
+                let mut w = start.clone();
+                blend_with(wide, &mut w, &x, &h, 0.61);
+                w
+            };
+            assert_eq!(bits(&run(has)), bits(&run(false)), "blend of {units} units");
+            for n in [1, 4, 9, 10] {
+                let (parents, f) = (values(units, 7), values(n, 11));
+                let run = |wide: bool| {
+                    let mut out = vec![0.0; units * n];
+                    outer_with(wide, &mut out, &parents, &f);
+                    out
+                };
+                let portable = run(false);
+                assert_eq!(bits(&run(has)), bits(&portable), "outer product of {units} x {n}");
+                assert!(
+                    portable.iter().all(|&v| v == 0.0 || v.abs() >= f64::MIN_POSITIVE),
+                    "subnormals flushed"
+                );
+            }
+        }
+    }
+}
