@@ -55,7 +55,26 @@ fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn blend_avx2<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
-    blend_body(weights, x, h, rate);
+    if L == 4 {
+        // One unit a vector (the compiler, left to itself, moves four units at a time through
+        // a transpose that costs more than it saves).
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
+        };
+        // SAFETY: `x` holds 4 values.
+        let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+        for (w, &h) in weights.chunks_exact_mut(4).zip(h) {
+            // The same three roundings per weight as `blend_body`, after the same `rate * h`.
+            let c = _mm256_set1_pd(rate * h);
+            // SAFETY: `w` holds 4 values.
+            unsafe {
+                let v = _mm256_loadu_pd(w.as_ptr());
+                _mm256_storeu_pd(w.as_mut_ptr(), _mm256_add_pd(v, _mm256_mul_pd(c, _mm256_sub_pd(xv, v))));
+            }
+        }
+    } else {
+        blend_body(weights, x, h, rate);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
