@@ -33,6 +33,8 @@ pub(crate) trait Value:
     /// number, whose arithmetic is many times slower on x86 (late in training most leaves'
     /// coefficients are that small).
     fn coefficient(c: f64) -> Self;
+    /// The value in f64 (exact).
+    fn to_f64(self) -> f64;
 }
 
 /// The smallest update coefficient applied in f32 storage, 2^-60.
@@ -46,6 +48,9 @@ impl Value for f64 {
     fn coefficient(c: f64) -> Self {
         c
     }
+    fn to_f64(self) -> f64 {
+        self
+    }
 }
 
 impl Value for f32 {
@@ -57,6 +62,9 @@ impl Value for f32 {
     #[allow(clippy::cast_possible_truncation)]
     fn coefficient(c: f64) -> Self {
         if c.abs() < F32_SMALLEST_COEFFICIENT { 0.0 } else { c as f32 }
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
     }
 }
 
@@ -149,6 +157,30 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
             }
         }
     }
+}
+
+/// `A v`, computed as nalgebra's `A * v` computes it, column by column,
+/// `y = A_0 v_0; y = A_j v_j + y` for `j = 1, 2, ...` (so the bits are the same), without its
+/// general loops: inlined, each row's sums independent.
+#[inline(always)]
+pub(crate) fn mat_vec<T: Value, const IN: usize, const OUT: usize>(
+    a: &SMatrix<T, OUT, IN>,
+    v: &SVector<f64, IN>,
+) -> SVector<f64, OUT> {
+    let mut y = [0.0; OUT];
+    if IN == 0 {
+        return SVector::from(y);
+    }
+    let a = a.as_slice();
+    for (yi, ai) in y.iter_mut().zip(a) {
+        *yi = ai.to_f64() * v[0];
+    }
+    for (column, &vj) in a.chunks_exact(OUT).zip(v.iter()).skip(1) {
+        for (yi, aij) in y.iter_mut().zip(column) {
+            *yi = aij.to_f64() * vj + *yi;
+        }
+    }
+    SVector::from(y)
 }
 
 /// `dense` compiled with a CPU feature enabled: `with_feature!(name, "feature")`.
@@ -254,6 +286,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_matrix_vector_product_has_nalgebras_bits() {
+        let (phi, a, _) = maps(64, 5);
+        for (m, p) in a.iter().zip(&phi) {
+            let v = SVector::<f64, 8>::from_fn(|i, _| p[i % 5] * (i as f64 - 3.5));
+            let bits = |y: SVector<f64, 5>| y.map(f64::to_bits);
+            assert_eq!(bits(mat_vec(m, &v)), bits(m * v));
+            let m32 = m.cast::<f32>();
+            assert_eq!(bits(mat_vec(&m32, &v)), bits(m32.cast::<f64>() * v), "f32 widened");
+        }
+        let one = SMatrix::<f64, 3, 1>::new(-0.0, 2.0, f64::MIN_POSITIVE);
+        let v = SVector::<f64, 1>::new(-1.5);
+        assert_eq!(mat_vec(&one, &v).map(f64::to_bits), (one * v).map(f64::to_bits));
+        let none = SMatrix::<f64, 2, 0>::zeros();
+        assert_eq!(mat_vec(&none, &SVector::<f64, 0>::zeros()), SVector::<f64, 2>::zeros());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use nalgebra::{SMatrix, SVector};
 use nested_som::NodeWeights;
 
-use crate::kernel::{Kernel, Value, adapt_dense, blend};
+use crate::kernel::{Kernel, Value, adapt_dense, blend, mat_vec};
 use serde::{Deserialize, Serialize};
 
 /// One output vector and one Jacobian-like matrix per leaf of a map.
@@ -207,13 +207,13 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         self.phi(leaf) + self.times(leaf, &(target - prototype))
     }
 
-    /// `A v` of `leaf`, without copying the matrix out of the store (f32 values are widened
-    /// exactly, as by [`LocalLinearMaps::matrix`]).
+    /// `A v` of `leaf`, read in place (f32 values widened exactly, as by
+    /// [`LocalLinearMaps::matrix`]), with nalgebra's roundings (see [`mat_vec`]).
     #[inline]
     fn times(&self, leaf: usize, v: &SVector<f64, IN>) -> SVector<f64, OUT> {
         match &self.store {
-            Store::F64 { a, .. } => &a[leaf] * v,
-            Store::F32 { a, .. } => a[leaf].cast::<f64>() * v,
+            Store::F64 { a, .. } => mat_vec(&a[leaf], v),
+            Store::F32 { a, .. } => mat_vec(&a[leaf], v),
         }
     }
 
