@@ -177,7 +177,8 @@ pub(crate) fn mat_vec<T: Value, const IN: usize, const OUT: usize>(
     }
     for (column, &vj) in a.chunks_exact(OUT).zip(v.iter()).skip(1) {
         for (yi, aij) in y.iter_mut().zip(column) {
-            *yi = aij.to_f64() * vj + *yi;
+            // nalgebra adds `A_j v_j + y`; addition commutes exactly.
+            *yi += aij.to_f64() * vj;
         }
     }
     SVector::from(y)
