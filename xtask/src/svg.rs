@@ -14,11 +14,13 @@ pub struct Svg {
     /// Straight lines gathered into one path per stroke and width (thousands of line elements
     /// take the rasteriser far longer than a few paths), in the order each style was first used.
     lines: Vec<(String, f64, String)>,
+    /// Filled circles gathered the same way, one path per fill (each a sub-path of two arcs).
+    discs: Vec<(String, String)>,
 }
 
 impl Svg {
     pub fn new(width: f64, height: f64) -> Self {
-        Self { width, height, body: String::new(), lines: Vec::new() }
+        Self { width, height, body: String::new(), lines: Vec::new(), discs: Vec::new() }
     }
 
     /// A line with round caps (a line of no length is a disc of its width). Lines are drawn
@@ -54,8 +56,23 @@ impl Svg {
         );
     }
 
+    /// A filled circle. Circles are drawn above the lines and below every other element,
+    /// grouped by fill.
     pub fn circle(&mut self, c: (f64, f64), r: f64, fill: &str) {
-        let _ = writeln!(self.body, r#"<circle cx="{:.2}" cy="{:.2}" r="{r}" fill="{fill}"/>"#, c.0, c.1);
+        let index = match self.discs.iter().position(|(f, _)| f == fill) {
+            Some(i) => i,
+            None => {
+                self.discs.push((fill.to_owned(), String::new()));
+                self.discs.len() - 1
+            }
+        };
+        let _ = write!(
+            self.discs[index].1,
+            "M{:.2} {:.2}a{r} {r} 0 1 0 {d} 0a{r} {r} 0 1 0 -{d} 0Z",
+            c.0 - r,
+            c.1,
+            d = 2.0 * r
+        );
     }
 
     pub fn ring(&mut self, c: (f64, f64), rx: f64, ry: f64, stroke: &str) {
@@ -94,6 +111,9 @@ impl Svg {
                 r#"<path d="{d}" fill="none" stroke="{stroke}" stroke-width="{width}" stroke-linecap="round"/>"#
             );
         }
+        for (fill, d) in &self.discs {
+            let _ = writeln!(out, r#"<path d="{d}" fill="{fill}"/>"#);
+        }
         out.push_str(&self.body);
         out.push_str("</svg>\n");
         out
@@ -116,7 +136,32 @@ pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
     let size = tree.size().to_int_size().scale_by(scale).ok_or("empty figure")?;
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("figure too large")?;
     resvg::render(&tree, tiny_skia::Transform::from_scale(scale, scale), &mut pixmap.as_mut());
-    pixmap.encode_png().map_err(|e| e.to_string())
+    encode_png(&pixmap)
+}
+
+/// A rendered figure as PNG with fast compression (about a third of the default's time, files
+/// about as large): an opaque figure (the figures paint a white page first) as it is, since
+/// opaque pixels are the same premultiplied or not; any other through tiny-skia, which
+/// demultiplies.
+fn encode_png(pixmap: &resvg::tiny_skia::Pixmap) -> Result<Vec<u8>, String> {
+    const ALPHA: u64 = 0xff00_0000_ff00_0000;
+    let rgba = pixmap.data();
+    let mut pairs = rgba.chunks_exact(8);
+    let opaque = pairs.remainder().get(3).is_none_or(|&a| a == 255)
+        && pairs.all(|c| u64::from_le_bytes(c.try_into().expect("8 bytes")) & ALPHA == ALPHA);
+    if !opaque {
+        return pixmap.encode_png().map_err(|e| e.to_string());
+    }
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, pixmap.width(), pixmap.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Up);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(rgba).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 /// A rectangle of the page showing data ranges `x` and `y` on linear axes.
@@ -242,4 +287,46 @@ fn tick_label(t: f64) -> String {
     let s = format!("{t:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".into() } else { s.into() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decodes a PNG: its size, colour type and pixels.
+    fn decode(png: &[u8]) -> (u32, u32, png::ColorType, Vec<u8>) {
+        let mut reader = png::Decoder::new(std::io::Cursor::new(png)).read_info().expect("a PNG");
+        let mut pixels = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut pixels).expect("a frame");
+        pixels.truncate(info.buffer_size());
+        (info.width, info.height, info.color_type, pixels)
+    }
+
+    #[test]
+    fn circles_are_one_path_per_fill_and_render_where_they_are() {
+        let mut svg = Svg::new(40.0, 20.0);
+        svg.circle((10.0, 10.0), 4.0, "#ff0000");
+        svg.circle((30.0, 10.0), 4.0, "#ff0000");
+        svg.circle((20.0, 10.0), 2.0, "#0000ff");
+        let text = svg.finish();
+        assert_eq!(text.matches("<path").count(), 2, "{text}");
+        assert!(!text.contains("<circle"));
+        let (w, h, colour, pixels) = decode(&to_png(&text, 1.0).expect("renders"));
+        assert_eq!((w, h, colour), (40, 20, png::ColorType::Rgba));
+        let at = |x: usize, y: usize| &pixels[(y * 40 + x) * 4..(y * 40 + x) * 4 + 4];
+        assert_eq!(at(10, 10), [255, 0, 0, 255], "inside the first disc");
+        assert_eq!(at(30, 10), [255, 0, 0, 255], "inside the second");
+        assert_eq!(at(20, 10), [0, 0, 255, 255], "the other fill");
+        assert_eq!(at(2, 2), [255, 255, 255, 255], "the white page");
+    }
+
+    #[test]
+    fn a_figure_with_transparent_pixels_keeps_its_alpha() {
+        let svg = r##"<svg xmlns="http://www.w3.org/2000/svg" width="4" height="2" viewBox="0 0 4 2"><rect x="0" y="0" width="2" height="2" fill="#ff0000" fill-opacity="0.5"/></svg>"##;
+        let (w, h, _, pixels) = decode(&to_png(svg, 1.0).expect("renders"));
+        assert_eq!((w, h), (4, 2));
+        // Demultiplied: full red at half alpha; the right half empty.
+        assert_eq!(&pixels[..4], [255, 0, 0, 128]);
+        assert_eq!(pixels[4 * 3 + 3], 0);
+    }
 }
