@@ -12,7 +12,7 @@ use experiment::{
 };
 
 use crate::Failure;
-use crate::files::{Claim, ClaimMode, write_atomic};
+use crate::files::{Claim, ClaimMode, write_atomic, write_atomic_all};
 
 /// Name of the checkpoint file in a results folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -308,23 +308,46 @@ impl Common {
             }
             Outcome::Finished(report) => {
                 claim.keep();
-                write_atomic(&out.join("metrics.csv"), experiment::metrics_csv(&report).as_bytes())?;
-                write_atomic(
-                    &out.join("summary.json"),
-                    crate::outputs::summary_json(config, &report, wall, options.threads)?.as_bytes(),
-                )?;
-                if let Some(state) = &report.learner {
-                    let saved = experiment::SavedLearner::new(experiment, state.clone());
-                    let text = serde_json::to_string(&saved)
-                        .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?;
-                    write_atomic(&out.join(LEARNER_FILE), text.as_bytes())?;
-                }
+                // The results files are written while the figures are drawn.
+                let results = || -> Result<(), Failure> {
+                    let metrics = experiment::metrics_csv(&report);
+                    let summary = crate::outputs::summary_json(config, &report, wall, options.threads)?;
+                    let learner = match &report.learner {
+                        Some(state) => Some(
+                            serde_json::to_string(&experiment::SavedLearner::new(experiment, state.clone()))
+                                .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?,
+                        ),
+                        None => None,
+                    };
+                    let paths = [out.join("metrics.csv"), out.join("summary.json"), out.join(LEARNER_FILE)];
+                    let mut files = vec![
+                        (paths[0].as_path(), metrics.as_bytes()),
+                        (paths[1].as_path(), summary.as_bytes()),
+                    ];
+                    if let Some(text) = &learner {
+                        files.push((paths[2].as_path(), text.as_bytes()));
+                    }
+                    write_atomic_all(&files)
+                };
                 // Interrupted after the last phase began: the results are complete and kept, the
                 // figures left out, and the exit code says so.
                 let late_signal = interrupted();
-                if !no_figures && !late_signal {
-                    crate::figures::write_all(out, experiment, &report, &mut progress)?;
-                }
+                let (written, drawn) = std::thread::scope(|s| {
+                    let written = s.spawn(results);
+                    let drawn = if !no_figures && !late_signal {
+                        crate::figures::write_all(out, experiment, &report, &mut progress)
+                    } else {
+                        Ok(())
+                    };
+                    (
+                        written
+                            .join()
+                            .unwrap_or_else(|_| Err(Failure::Other("writing the results failed".into()))),
+                        drawn,
+                    )
+                });
+                written?;
+                drawn?;
                 if !late_signal {
                     let page = crate::report::render(&[out.to_owned()])?;
                     write_atomic(&out.join(crate::report::REPORT_FILE), page.as_bytes())?;

@@ -3,14 +3,14 @@
 //! Fig. 12.7 (both errors against training steps), the stroboscopic grasps and, for a run with
 //! changes, the adaptation figure (`figures/adaptation.rs`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use experiment::{Experiment, ExperimentConfig, RunReport, Snapshot};
 use grasp::World;
 use nested_som::NestedSom;
 
 use crate::Failure;
-use crate::files::write_atomic;
+use crate::files::write_atomic_all;
 use crate::progress::Progress;
 use crate::svg::{Panel, Svg, decades, to_png};
 
@@ -48,9 +48,10 @@ pub fn write_all(
     }
     let total = figures.len();
     progress.update("figures", 0, total);
-    for (name, svg) in &figures {
-        write_atomic(&out.join(format!("{name}.svg")), svg.as_bytes())?;
-    }
+    let svg_paths: Vec<PathBuf> = figures.iter().map(|(name, _)| out.join(format!("{name}.svg"))).collect();
+    let svg_files: Vec<(&Path, &[u8])> =
+        svg_paths.iter().zip(&figures).map(|(p, (_, svg))| (p.as_path(), svg.as_bytes())).collect();
+    write_atomic_all(&svg_files)?;
     // The PNGs, the slow part, on as many threads as there are cores.
     let rendered: Vec<Result<Vec<u8>, Failure>> = std::thread::scope(|scope| {
         let handles: Vec<_> = figures
@@ -68,10 +69,12 @@ pub fn write_all(
             })
             .collect()
     });
-    for (i, ((name, _), png)) in figures.iter().zip(rendered).enumerate() {
-        write_atomic(&out.join(format!("{name}.png")), &png?)?;
-        progress.update("figures", i + 1, total);
-    }
+    let pngs = rendered.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let png_paths: Vec<PathBuf> = figures.iter().map(|(name, _)| out.join(format!("{name}.png"))).collect();
+    let png_files: Vec<(&Path, &[u8])> =
+        png_paths.iter().zip(&pngs).map(|(p, png)| (p.as_path(), png.as_slice())).collect();
+    write_atomic_all(&png_files)?;
+    progress.update("figures", total, total);
     Ok(())
 }
 

@@ -14,27 +14,69 @@ pub const LOCK_FILE: &str = ".lock";
 /// Writes `bytes` to a temporary file beside `path`, flushes it to disk, renames it into place
 /// and flushes the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    write_atomic_all(&[(path, bytes)])
+}
+
+/// [`write_atomic`] of several files at once: each to its temporary file and flushed to disk,
+/// all at the same time (one thread a file), then renamed into place in order, and each folder
+/// flushed once. If any cannot be written, none is renamed (the temporary files are removed).
+pub fn write_atomic_all(files: &[(&Path, &[u8])]) -> Result<(), Failure> {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let fail = |p: &Path, e: std::io::Error| Failure::Other(format!("{}: {e}", p.display()));
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(&tmp, e));
+    let dir_of = |path: &Path| {
+        path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_owned()
+    };
+    let temps: Vec<PathBuf> = files
+        .iter()
+        .map(|(path, _)| {
+            let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            dir_of(path).join(format!(".{name}.{}.{n}.tmp", std::process::id()))
+        })
+        .collect();
+    let write = |tmp: &Path, bytes: &[u8]| {
+        std::fs::File::create(tmp).and_then(|mut f| {
+            f.write_all(bytes)?;
+            f.sync_all()
+        })
+    };
+    let written: Vec<std::io::Result<()>> = if files.len() == 1 {
+        vec![write(&temps[0], files[0].1)]
+    } else {
+        std::thread::scope(|s| {
+            let handles: Vec<_> =
+                temps.iter().zip(files).map(|(tmp, (_, bytes))| s.spawn(move || write(tmp, bytes))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|_| Err(std::io::Error::other("the writing thread failed"))))
+                .collect()
+        })
+    };
+    let remove_all = || {
+        for tmp in &temps {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    if let Some((tmp, e)) = temps.iter().zip(written).find_map(|(t, r)| r.err().map(|e| (t, e))) {
+        remove_all();
+        return Err(fail(tmp, e));
     }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(path, e)
-    })?;
-    // The rename itself is durable once the folder is flushed (not every system can open one).
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
+    for (i, (tmp, (path, _))) in temps.iter().zip(files).enumerate() {
+        if let Err(e) = std::fs::rename(tmp, path) {
+            for t in &temps[i..] {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(fail(path, e));
+        }
+    }
+    // The renames are durable once each folder is flushed (not every system can open one).
+    let mut dirs: Vec<PathBuf> = files.iter().map(|(path, _)| dir_of(path)).collect();
+    dirs.sort();
+    dirs.dedup();
+    for dir in dirs {
+        if let Ok(d) = std::fs::File::open(&dir) {
+            let _ = d.sync_all();
+        }
     }
     Ok(())
 }
@@ -211,5 +253,51 @@ fn written_by_runs(file: &str) -> bool {
         }
         "lock" => stem.is_empty(),
         _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("visuomotor-files-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut n: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        n.sort();
+        n
+    }
+
+    #[test]
+    fn several_files_are_written_at_once_and_no_temporary_file_is_left() {
+        let dir = folder("all");
+        let (a, b, c) = (dir.join("a.txt"), dir.join("b.txt"), dir.join("c.txt"));
+        std::fs::write(&b, "old").unwrap();
+        write_atomic_all(&[(&a, b"one"), (&b, b"two"), (&c, b"")]).unwrap();
+        assert_eq!(names(&dir), ["a.txt", "b.txt", "c.txt"]);
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "two", "replaced");
+        write_atomic(&a, b"again").unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "again");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn if_one_file_cannot_be_written_none_is_and_nothing_is_left_behind() {
+        let dir = folder("none");
+        let (a, missing) = (dir.join("a.txt"), dir.join("no-such-folder").join("b.txt"));
+        let Err(Failure::Other(e)) = write_atomic_all(&[(&a, b"one"), (&missing, b"two")]) else {
+            panic!("a file in a missing folder is refused")
+        };
+        assert!(e.contains("no-such-folder"), "{e}");
+        assert!(names(&dir).is_empty(), "{:?}", names(&dir));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
