@@ -12,7 +12,7 @@ use experiment::{
 };
 
 use crate::Failure;
-use crate::files::{Claim, ClaimMode, write_atomic, write_atomic_all};
+use crate::files::{Claim, ClaimMode, write_atomic};
 
 /// Name of the checkpoint file in a results folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -309,26 +309,8 @@ impl Common {
             Outcome::Finished(report) => {
                 claim.keep();
                 // The results files are written while the figures are drawn.
-                let results = || -> Result<(), Failure> {
-                    let metrics = experiment::metrics_csv(&report);
-                    let summary = crate::outputs::summary_json(config, &report, wall, options.threads)?;
-                    let learner = match &report.learner {
-                        Some(state) => Some(
-                            serde_json::to_string(&experiment::SavedLearner::new(experiment, state.clone()))
-                                .map_err(|e| Failure::Other(format!("{LEARNER_FILE}: {e}")))?,
-                        ),
-                        None => None,
-                    };
-                    let paths = [out.join("metrics.csv"), out.join("summary.json"), out.join(LEARNER_FILE)];
-                    let mut files = vec![
-                        (paths[0].as_path(), metrics.as_bytes()),
-                        (paths[1].as_path(), summary.as_bytes()),
-                    ];
-                    if let Some(text) = &learner {
-                        files.push((paths[2].as_path(), text.as_bytes()));
-                    }
-                    write_atomic_all(&files)
-                };
+                let results =
+                    || crate::outputs::write_results(out, experiment, &report, wall, options.threads);
                 // Interrupted after the last phase began: the results are complete and kept, the
                 // figures left out, and the exit code says so.
                 let late_signal = interrupted();
