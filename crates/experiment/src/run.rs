@@ -263,8 +263,10 @@ fn drive_with<'a>(
             // The rule's agreement with the branch is measured beside training.
             let (agreed, agreement) = std::sync::mpsc::channel();
             helpers.give(Box::new(move || {
-                // The receiver waits for it below, unless the run stops first.
-                let _ = agreed.send(with_agreements(experiment, rule, calibration));
+                // The receiver waits for it below, unless the run stops first; a panic is passed
+                // on there.
+                let ends = std::panic::catch_unwind(|| with_agreements(experiment, rule, calibration));
+                let _ = agreed.send(ends);
             }));
             let slide = config.learner.slide;
             let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
@@ -291,14 +293,16 @@ fn drive_with<'a>(
                 Trained::Finished(report, learner, end) => (*report, learner, end),
                 Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
             };
-            report.special_end = Some(Box::new(loop {
+            let ends = loop {
                 if let Ok(ends) = agreement.try_recv() {
                     break ends;
                 }
                 if !helpers.help() {
-                    break agreement.recv().expect("the agreement job runs once");
+                    break agreement.recv().expect("the agreement job sends once");
                 }
-            }));
+            };
+            let ends = ends.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            report.special_end = Some(Box::new(ends));
             if let Some(strategy) = experiment.grasp() {
                 let tests = test_set(experiment);
                 // The observer is asked before every grasp whether the phase goes on.

@@ -21,7 +21,8 @@ pub(crate) struct Current<'w, P, const IN: usize> {
 }
 
 /// A chunk of a test done: the test's number, the chunk's, its trials' records.
-type Chunk = (usize, usize, TrialRecords);
+/// A chunk that panicked carries the panic, passed on by the thread that collects it.
+type Chunk = (usize, usize, std::thread::Result<TrialRecords>);
 
 /// A test under way beside training: the copy of the learner it tests, the world's index, the
 /// records of its chunks as they come.
@@ -109,14 +110,9 @@ where
             let range = (chunk * TRIALS_PER_CHUNK).min(n)..((chunk + 1) * TRIALS_PER_CHUNK).min(n);
             self.helpers.give(Box::new(move || {
                 let now = &worlds[index];
-                let records = trial_records(
-                    &learner,
-                    &now.plant,
-                    &cylinders,
-                    now.signals.as_deref(),
-                    evaluation,
-                    range,
-                );
+                let records = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    trial_records(&learner, &now.plant, &cylinders, now.signals.as_deref(), evaluation, range)
+                }));
                 // The receiver outlives every job: the loop collects all tests before it ends.
                 let _ = sender.send((test, chunk, records));
             }));
@@ -158,7 +154,10 @@ where
         }
     }
 
+    /// Files a chunk that came back; one that panicked panics here, as it would have on the
+    /// training thread.
     fn file(&mut self, (test, chunk, records): Chunk) {
+        let records = records.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
         let first = self.next - self.pending.len();
         self.pending[test - first].chunks[chunk] = Some(records);
     }
@@ -176,5 +175,88 @@ where
         e.world = index;
         observer(Event::Evaluated(&e));
         report.evaluations.push(e);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use grasp::{GripperPlant, PostureError};
+    use local_linear_map::Plant;
+    use rand::{Rng, SeedableRng};
+
+    use super::*;
+    use crate::{Controller, ExperimentConfig};
+
+    /// The chapter-12 plant, but a test trial panics: as a bug in a plant would.
+    struct Panicking<'w>(GripperPlant<'w>);
+
+    impl Plant<8, 5> for Panicking<'_> {
+        type Target = Cylinder;
+        type Error = <GripperPlant<'static> as Plant<8, 5>>::Error;
+        fn target_signal<R: Rng + ?Sized>(
+            &self,
+            c: &Cylinder,
+            rng: &mut R,
+        ) -> Result<SVector<f64, 8>, Self::Error> {
+            self.0.target_signal(c, rng)
+        }
+        fn effector_signal<R: Rng + ?Sized>(
+            &self,
+            j: &SVector<f64, 5>,
+            rng: &mut R,
+        ) -> Result<SVector<f64, 8>, Self::Error> {
+            self.0.effector_signal(j, rng)
+        }
+    }
+
+    impl WorldPlant<8, 5> for Panicking<'_> {
+        fn posture_error(&self, _: &Cylinder, _: &SVector<f64, 5>) -> PostureError {
+            panic!("a plant's bug")
+        }
+    }
+
+    #[test]
+    fn a_test_that_panics_beside_training_panics_the_run_instead_of_hanging_it() {
+        let mut config = ExperimentConfig::chapter12();
+        config.evaluation.cylinders = 600;
+        let experiment = config.check().expect("checks");
+        let Controller::Gripper(controller) = experiment.controller() else { panic!("the gripper task") };
+        let world = experiment.world();
+        let plant = GripperPlant::new(world, 0.0, grasp::EndRule::Book);
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        let learner =
+            Learner::new(controller, &plant, |r| world.sample_cylinder(r), &mut rng).expect("starts");
+        let cylinders: Arc<[Cylinder]> = crate::test_set(&experiment).into();
+        for threads in [1, 2] {
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                Helpers::run(threads, |helpers| {
+                    let worlds = vec![Current { world, plant: Panicking(plant), signals: None }];
+                    let mut tests = Tests::new(
+                        helpers,
+                        worlds,
+                        Arc::clone(&cylinders),
+                        &experiment.config().evaluation,
+                        true,
+                    );
+                    let mut report = RunReport {
+                        evaluations: Vec::new(),
+                        snapshots: Vec::new(),
+                        skipped_steps: 0,
+                        grasps: Vec::new(),
+                        learner: None,
+                        special_end: None,
+                        restarts: Vec::new(),
+                    };
+                    tests.give(&learner, 0, &mut report, &mut |_| Control::Continue);
+                    tests.collect(&mut report, &mut |_| Control::Continue, true);
+                })
+            }));
+            let panic = run.expect_err("the run panics");
+            assert_eq!(
+                panic.downcast_ref::<&str>(),
+                Some(&"a plant's bug"),
+                "{threads} threads: the plant's own panic"
+            );
+        }
     }
 }
