@@ -79,15 +79,18 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let e = &config.evaluation;
     let (inputs, joints) = (input_dim as f64, joints as f64);
     let leaf_values = c.leaves * (joints + joints * inputs);
-    // The state lives in the learner, in a report's copy and in a checkpoint's (and its JSON
-    // text, about 25 bytes a value).
-    let state_bytes = (c.weight_values + leaf_values) * (8.0 * 3.0 + 25.0);
+    // The state lives in the learner, in a report's copy, in a checkpoint's (and its JSON text,
+    // about 25 bytes a value) and in the copies of the tests under way beside training.
+    let copies = 3.0 + crate::testing::MAX_PENDING_TESTS as f64;
+    let state_bytes = (c.weight_values + leaf_values) * (8.0 * copies + 25.0);
     let scratch_bytes = c.nodes * 2.0 * 12.0 + c.leaves * 2.0 * 12.0;
     let snapshots = (config.figures.snapshots.len() + 1) as f64;
     let snapshot_bytes = snapshots * c.weight_values * (8.0 * 2.0 + 25.0);
     let cylinders = e.cylinders as f64;
     let tests = (config.steps / e.every.max(1)) as f64 + 2.0;
-    let test_set_bytes = cylinders * (48.0 + 8.0 * inputs + 96.0);
+    // A trial's record is kept until its test is summed, for every test under way.
+    let test_set_bytes =
+        cylinders * (48.0 + 8.0 * inputs + 96.0 * (1.0 + crate::testing::MAX_PENDING_TESTS as f64));
     let results_bytes = tests * (96.0 + 8.0 * c.depth);
     let grasp = config.grasp.as_ref();
     let moves = grasp.map_or(0.0, |g| g.approach_moves().max(g.max_moves) as f64 + 3.0);

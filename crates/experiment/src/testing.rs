@@ -21,6 +21,10 @@ pub(crate) struct Current<'w, P, const IN: usize> {
 }
 
 /// A chunk of a test done: the test's number, the chunk's, its trials' records.
+/// The most tests under way beside training at a time, each with its copy of the learner (the
+/// memory estimate of `limits.rs` counts them).
+pub(crate) const MAX_PENDING_TESTS: usize = 4;
+
 /// A chunk that panicked carries the panic, passed on by the thread that collects it.
 type Chunk = (usize, usize, std::thread::Result<TrialRecords>);
 
@@ -100,6 +104,9 @@ where
             self.finish(learner, index, &[records], report, observer);
             return;
         }
+        // Training waits (and works on the tests) rather than let copies of the learner pile up
+        // when the tests cannot keep up.
+        self.collect_until(report, observer, MAX_PENDING_TESTS - 1);
         let learner = Arc::new(learner.clone());
         let n = self.cylinders.len();
         let chunks = n.div_ceil(TRIALS_PER_CHUNK).max(1);
@@ -135,6 +142,16 @@ where
         observer: &mut dyn FnMut(Event<'_>) -> Control,
         wait: bool,
     ) {
+        self.collect_until(report, observer, if wait { 0 } else { usize::MAX });
+    }
+
+    /// As [`Tests::collect`], waiting until at most `most` tests are pending.
+    fn collect_until(
+        &mut self,
+        report: &mut RunReport,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+        most: usize,
+    ) {
         loop {
             while let Ok(chunk) = self.done.try_recv() {
                 self.file(chunk);
@@ -144,7 +161,7 @@ where
                 let records: Vec<TrialRecords> = p.chunks.into_iter().flatten().collect();
                 self.finish(&p.learner, p.world, &records, report, observer);
             }
-            if !wait || self.pending.is_empty() {
+            if self.pending.len() <= most {
                 return;
             }
             if !self.helpers.help() {
@@ -258,5 +275,46 @@ mod tests {
                 "{threads} threads: the plant's own panic"
             );
         }
+    }
+
+    #[test]
+    fn tests_given_faster_than_they_run_wait_instead_of_piling_up() {
+        let experiment = ExperimentConfig::chapter12().check().expect("checks");
+        let Controller::Gripper(controller) = experiment.controller() else { panic!("the gripper task") };
+        let world = experiment.world();
+        let plant = GripperPlant::new(world, 0.0, grasp::EndRule::Book);
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        let learner =
+            Learner::new(controller, &plant, |r| world.sample_cylinder(r), &mut rng).expect("starts");
+        let cylinders: Arc<[Cylinder]> = crate::test_set(&experiment).into();
+        let report = Helpers::run(2, |helpers| {
+            let signals = exact_signals_of(&plant, &cylinders);
+            let worlds = vec![Current { world, plant, signals }];
+            let mut tests = Tests::new(helpers, worlds, cylinders, &experiment.config().evaluation, true);
+            let mut report = RunReport {
+                evaluations: Vec::new(),
+                snapshots: Vec::new(),
+                skipped_steps: 0,
+                grasps: Vec::new(),
+                learner: None,
+                special_end: None,
+                restarts: Vec::new(),
+            };
+            for _ in 0..12 {
+                tests.give(&learner, 0, &mut report, &mut |_| Control::Continue);
+                assert!(tests.pending.len() <= MAX_PENDING_TESTS, "{} pending", tests.pending.len());
+            }
+            tests.collect(&mut report, &mut |_| Control::Continue, true);
+            report
+        });
+        assert_eq!(report.evaluations.len(), 12);
+        assert!(report.evaluations.windows(2).all(|w| w[0] == w[1]), "the same learner tested alike");
+    }
+
+    fn exact_signals_of(
+        plant: &GripperPlant<'_>,
+        cylinders: &[Cylinder],
+    ) -> Option<Vec<Option<SVector<f64, 8>>>> {
+        crate::evaluate::exact_signals(plant, cylinders)
     }
 }
