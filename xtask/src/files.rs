@@ -293,10 +293,8 @@ mod tests {
     fn if_one_file_cannot_be_written_none_is_and_nothing_is_left_behind() {
         let dir = folder("none");
         let (a, missing) = (dir.join("a.txt"), dir.join("no-such-folder").join("b.txt"));
-        let Err(Failure::Other(e)) = write_atomic_all(&[(&a, b"one"), (&missing, b"two")]) else {
-            panic!("a file in a missing folder is refused")
-        };
-        assert!(e.contains("no-such-folder"), "{e}");
+        let result = write_atomic_all(&[(&a, b"one"), (&missing, b"two")]);
+        assert!(matches!(&result, Err(Failure::Other(e)) if e.contains("no-such-folder")), "{result:?}");
         assert!(names(&dir).is_empty(), "{:?}", names(&dir));
         let _ = std::fs::remove_dir_all(&dir);
     }

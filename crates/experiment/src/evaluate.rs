@@ -225,14 +225,11 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
     let records: Vec<TrialRecords> = match pool {
         Some(pool) => {
             use rayon::prelude::*;
-            let chunks: Vec<(usize, usize)> = (0..tests.len())
-                .step_by(TRIALS_PER_CHUNK)
-                .map(|a| (a, (a + TRIALS_PER_CHUNK).min(tests.len())))
-                .collect();
+            let chunks: Vec<_> = crate::testing::chunks(tests.len()).collect();
             pool.install(|| {
                 chunks
                     .par_iter()
-                    .map(|&(a, b)| trial_records(learner, plant, tests, signals, evaluation, a..b))
+                    .map(|range| trial_records(learner, plant, tests, signals, evaluation, range.clone()))
                     .collect()
             })
         }
@@ -240,9 +237,6 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
     };
     summarise(learner, &records, world, evaluation, has_orientation)
 }
-
-/// Trials a chunk of a test runs at most: tests are spread over threads in chunks of this many.
-pub(crate) const TRIALS_PER_CHUNK: usize = 250;
 
 /// The trials `range` of a test of `learner` on `tests` (see [`evaluate_with`]), in order:
 /// `None` for a trial that could not be carried out. Each trial draws camera noise from its

@@ -28,8 +28,8 @@ pub struct Snapshot {
     pub som: NestedSom,
 }
 
-/// Everything a run produced.
-#[derive(Clone, Debug)]
+/// Everything a run produced (empty by default, as a run's report begins).
+#[derive(Clone, Debug, Default)]
 pub struct RunReport {
     /// The tests, in step order.
     pub evaluations: Vec<Evaluation>,

@@ -9,7 +9,7 @@ use grasp::{Cylinder, World, WorldPlant};
 use local_linear_map::Learner;
 use nalgebra::SVector;
 
-use crate::evaluate::{TRIALS_PER_CHUNK, TrialRecords, summarise, trial_records};
+use crate::evaluate::{TrialRecords, summarise, trial_records};
 use crate::helpers::Helpers;
 use crate::{Control, Evaluation, Event, RunReport};
 
@@ -21,6 +21,15 @@ pub(crate) struct Current<'w, P, const IN: usize> {
 }
 
 /// A chunk of a test done: the test's number, the chunk's, its trials' records.
+/// Trials a chunk of a test runs at most: tests are spread over threads in chunks of this many.
+const TRIALS_PER_CHUNK: usize = 250;
+
+/// The chunks of a test of `n` trials, in order (one, empty, for no trials).
+pub(crate) fn chunks(n: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let count = n.div_ceil(TRIALS_PER_CHUNK).max(1);
+    (0..count).map(move |c| (c * TRIALS_PER_CHUNK).min(n)..((c + 1) * TRIALS_PER_CHUNK).min(n))
+}
+
 /// The most tests under way beside training at a time, each with its copy of the learner (the
 /// memory estimate of `limits.rs` counts them).
 pub(crate) const MAX_PENDING_TESTS: usize = 4;
@@ -108,13 +117,11 @@ where
         // when the tests cannot keep up.
         self.collect_until(report, observer, MAX_PENDING_TESTS - 1);
         let learner = Arc::new(learner.clone());
-        let n = self.cylinders.len();
-        let chunks = n.div_ceil(TRIALS_PER_CHUNK).max(1);
-        for chunk in 0..chunks {
+        let ranges: Vec<_> = chunks(self.cylinders.len()).collect();
+        for (chunk, range) in ranges.iter().cloned().enumerate() {
             let (worlds, cylinders, learner) =
                 (Arc::clone(&self.worlds), Arc::clone(&self.cylinders), Arc::clone(&learner));
             let (evaluation, sender, test) = (self.evaluation, self.sender.clone(), self.next);
-            let range = (chunk * TRIALS_PER_CHUNK).min(n)..((chunk + 1) * TRIALS_PER_CHUNK).min(n);
             self.helpers.give(Box::new(move || {
                 let now = &worlds[index];
                 let records = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -127,7 +134,7 @@ where
         self.pending.push_back(Pending {
             learner,
             world: index,
-            chunks: (0..chunks).map(|_| None).collect(),
+            chunks: ranges.iter().map(|_| None).collect(),
         });
         self.next += 1;
         self.collect(report, observer, false);
@@ -232,18 +239,25 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_test_that_panics_beside_training_panics_the_run_instead_of_hanging_it() {
-        let mut config = ExperimentConfig::chapter12();
-        config.evaluation.cylinders = 600;
-        let experiment = config.check().expect("checks");
-        let Controller::Gripper(controller) = experiment.controller() else { panic!("the gripper task") };
+    /// Chapter 12's world and plant, its initial learner and its test set.
+    fn start(experiment: &crate::Experiment) -> (&World, GripperPlant<'_>, Learner<8, 5>, Arc<[Cylinder]>) {
+        let Controller::Gripper(controller) = experiment.controller() else {
+            unreachable!("chapter 12 is the gripper task")
+        };
         let world = experiment.world();
         let plant = GripperPlant::new(world, 0.0, grasp::EndRule::Book);
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
         let learner =
             Learner::new(controller, &plant, |r| world.sample_cylinder(r), &mut rng).expect("starts");
-        let cylinders: Arc<[Cylinder]> = crate::test_set(&experiment).into();
+        (world, plant, learner, crate::test_set(experiment).into())
+    }
+
+    #[test]
+    fn a_test_that_panics_beside_training_panics_the_run_instead_of_hanging_it() {
+        let mut config = ExperimentConfig::chapter12();
+        config.evaluation.cylinders = 600;
+        let experiment = config.check().expect("checks");
+        let (world, plant, learner, cylinders) = start(&experiment);
         for threads in [1, 2] {
             let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 Helpers::run(threads, |helpers| {
@@ -255,15 +269,7 @@ mod tests {
                         &experiment.config().evaluation,
                         true,
                     );
-                    let mut report = RunReport {
-                        evaluations: Vec::new(),
-                        snapshots: Vec::new(),
-                        skipped_steps: 0,
-                        grasps: Vec::new(),
-                        learner: None,
-                        special_end: None,
-                        restarts: Vec::new(),
-                    };
+                    let mut report = RunReport::default();
                     tests.give(&learner, 0, &mut report, &mut |_| Control::Continue);
                     tests.collect(&mut report, &mut |_| Control::Continue, true);
                 })
@@ -280,26 +286,12 @@ mod tests {
     #[test]
     fn tests_given_faster_than_they_run_wait_instead_of_piling_up() {
         let experiment = ExperimentConfig::chapter12().check().expect("checks");
-        let Controller::Gripper(controller) = experiment.controller() else { panic!("the gripper task") };
-        let world = experiment.world();
-        let plant = GripperPlant::new(world, 0.0, grasp::EndRule::Book);
-        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
-        let learner =
-            Learner::new(controller, &plant, |r| world.sample_cylinder(r), &mut rng).expect("starts");
-        let cylinders: Arc<[Cylinder]> = crate::test_set(&experiment).into();
+        let (world, plant, learner, cylinders) = start(&experiment);
         let report = Helpers::run(2, |helpers| {
-            let signals = exact_signals_of(&plant, &cylinders);
+            let signals = crate::evaluate::exact_signals(&plant, &cylinders);
             let worlds = vec![Current { world, plant, signals }];
             let mut tests = Tests::new(helpers, worlds, cylinders, &experiment.config().evaluation, true);
-            let mut report = RunReport {
-                evaluations: Vec::new(),
-                snapshots: Vec::new(),
-                skipped_steps: 0,
-                grasps: Vec::new(),
-                learner: None,
-                special_end: None,
-                restarts: Vec::new(),
-            };
+            let mut report = RunReport::default();
             for _ in 0..12 {
                 tests.give(&learner, 0, &mut report, &mut |_| Control::Continue);
                 assert!(tests.pending.len() <= MAX_PENDING_TESTS, "{} pending", tests.pending.len());
@@ -309,12 +301,5 @@ mod tests {
         });
         assert_eq!(report.evaluations.len(), 12);
         assert!(report.evaluations.windows(2).all(|w| w[0] == w[1]), "the same learner tested alike");
-    }
-
-    fn exact_signals_of(
-        plant: &GripperPlant<'_>,
-        cylinders: &[Cylinder],
-    ) -> Option<Vec<Option<SVector<f64, 8>>>> {
-        crate::evaluate::exact_signals(plant, cylinders)
     }
 }

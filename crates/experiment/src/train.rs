@@ -82,15 +82,6 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
         }
     };
-    let empty_report = || RunReport {
-        evaluations: Vec::new(),
-        snapshots: Vec::new(),
-        skipped_steps: 0,
-        grasps: Vec::new(),
-        learner: None,
-        special_end: None,
-        restarts: Vec::new(),
-    };
     let past_steps = |step: usize| {
         RunError::State(local_linear_map::ConfigError::new(
             "learner.step",
@@ -113,7 +104,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
                 &mut rng,
             )
             .map_err(|e| RunError::Init(e.to_string()))?;
-            let mut report = empty_report();
+            let mut report = RunReport::default();
             tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
             (learner, rng, report, 0, None)
@@ -125,7 +116,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
                 return Err(past_steps(learner.step()));
             }
             now = experiment.world_index_after(learner.step().saturating_sub(1));
-            let mut report = empty_report();
+            let mut report = RunReport::default();
             tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
             (learner, ChaCha8Rng::seed_from_u64(config.seed), report, 0, None)
