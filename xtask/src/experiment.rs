@@ -317,7 +317,7 @@ impl Common {
                 let (written, drawn) = std::thread::scope(|s| {
                     let written = s.spawn(results);
                     let drawn = if !no_figures && !late_signal {
-                        crate::figures::write_all(out, experiment, &report, &mut progress)
+                        crate::figures::write_all(out, experiment, &report, &mut progress, options.threads)
                     } else {
                         Ok(())
                     };

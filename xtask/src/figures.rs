@@ -4,6 +4,8 @@
 //! changes, the adaptation figure (`figures/adaptation.rs`).
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use experiment::{Experiment, ExperimentConfig, RunReport, Snapshot};
 use grasp::World;
@@ -17,12 +19,13 @@ use crate::svg::{Panel, Svg, decades, to_png};
 mod adaptation;
 mod strobe;
 
-/// Writes every figure the run supports into `out`, the PNGs rasterised in parallel.
+/// Writes every figure the run supports into `out`, the PNGs rasterised on `threads` threads.
 pub fn write_all(
     out: &Path,
     experiment: &Experiment,
     report: &RunReport,
     progress: &mut Progress,
+    threads: usize,
 ) -> Result<(), Failure> {
     let (config, world) = (experiment.config(), experiment.world());
     let mut figures: Vec<(&str, String)> = Vec::new();
@@ -52,30 +55,49 @@ pub fn write_all(
     let svg_files: Vec<(&Path, &[u8])> =
         svg_paths.iter().zip(&figures).map(|(p, (_, svg))| (p.as_path(), svg.as_bytes())).collect();
     write_atomic_all(&svg_files)?;
-    // The PNGs, the slow part, on as many threads as there are cores.
-    let rendered: Vec<Result<Vec<u8>, Failure>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = figures
-            .iter()
-            .map(|(name, svg)| {
-                scope.spawn(move || {
-                    to_png(svg, PNG_SCALE).map_err(|e| Failure::Other(format!("{name}.png: {e}")))
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join().unwrap_or_else(|_| Err(Failure::Other("a figure's rasterisation failed".into())))
-            })
-            .collect()
-    });
-    let pngs = rendered.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let pngs = rasterise(&figures, threads)?;
     let png_paths: Vec<PathBuf> = figures.iter().map(|(name, _)| out.join(format!("{name}.png"))).collect();
     let png_files: Vec<(&Path, &[u8])> =
         png_paths.iter().zip(&pngs).map(|(p, png)| (p.as_path(), png.as_slice())).collect();
     write_atomic_all(&png_files)?;
     progress.update("figures", total, total);
     Ok(())
+}
+
+/// The PNGs of `figures` (name, SVG), in their order, rasterised on `threads` threads (this one
+/// among them), the largest SVG first: the figures differ in cost by up to six times, and a
+/// thread for each would share the cores among them all and finish the largest last.
+fn rasterise(figures: &[(&str, String)], threads: usize) -> Result<Vec<Vec<u8>>, Failure> {
+    /// A figure's PNG, or why it has none.
+    type Png = Result<Vec<u8>, Failure>;
+    let mut order: Vec<usize> = (0..figures.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(figures[i].1.len()));
+    let next = AtomicUsize::new(0);
+    let done: Vec<Mutex<Option<Png>>> = figures.iter().map(|_| Mutex::new(None)).collect();
+    let work = || {
+        while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let (name, svg) = &figures[i];
+            // A rasterisation that panics leaves its figure undone, reported below.
+            if let Ok(png) = std::panic::catch_unwind(|| to_png(svg, PNG_SCALE)) {
+                let png = png.map_err(|e| Failure::Other(format!("{name}.png: {e}")));
+                *done[i].lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(png);
+            }
+        }
+    };
+    std::thread::scope(|scope| {
+        for _ in 1..threads.min(figures.len()) {
+            scope.spawn(work);
+        }
+        work();
+    });
+    done.into_iter()
+        .zip(figures)
+        .map(|(png, (name, _))| {
+            png.into_inner()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .unwrap_or_else(|| Err(Failure::Other(format!("{name}.png: the rasterisation failed"))))
+        })
+        .collect()
 }
 
 /// Pixels per SVG unit of the PNGs: 1.5 gives figures of 780 to 1500 pixels across, sharp on a
@@ -322,4 +344,40 @@ fn fig12_7(config: &ExperimentConfig, report: &RunReport) -> String {
         0.0,
     );
     svg.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure of `n` discs (more discs, a longer SVG).
+    fn figure(n: usize) -> String {
+        let mut svg = Svg::new(60.0, 40.0);
+        for k in 0..n {
+            svg.circle((5.0 + k as f64 * 3.0, 20.0), 2.0, "#1f4e9c");
+        }
+        svg.finish()
+    }
+
+    #[test]
+    fn figures_rasterised_on_any_number_of_threads_come_back_in_order_and_alike() {
+        let svgs = [figure(2), figure(15), figure(7), figure(1)];
+        let figures: Vec<(&str, String)> =
+            ["a", "b", "c", "d"].into_iter().zip(svgs.iter().cloned()).collect();
+        let alone: Vec<Vec<u8>> = svgs.iter().map(|svg| to_png(svg, PNG_SCALE).expect("renders")).collect();
+        for threads in [1, 2, 3, 8] {
+            assert!(rasterise(&figures, threads).expect("renders") == alone, "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn a_figure_that_does_not_render_is_named_and_the_others_still_render() {
+        let figures = vec![("good", figure(3)), ("bad", "<svg".to_owned())];
+        for threads in [1, 2] {
+            match rasterise(&figures, threads) {
+                Err(Failure::Other(message)) => assert!(message.starts_with("bad.png: "), "{message}"),
+                other => panic!("{threads} threads: {:?}", other.map(|pngs| pngs.len())),
+            }
+        }
+    }
 }

@@ -49,3 +49,15 @@ fn kernel<const K: usize>(bencher: Bencher, leaves: usize) {
     });
     black_box(maps.phi(0));
 }
+
+/// The exact update with the arrays stored in f32 (half the bytes).
+#[divan::bench(args = [56, 504, 2000])]
+fn adapt_dense_f32(bencher: Bencher, leaves: usize) {
+    let (maps, estimate, outputs, bytes) = setup(leaves);
+    let mut maps = maps.with_precision(local_linear_map::Precision::F32);
+    let _ = bytes;
+    bencher.counter(BytesCount::new(leaves * (5 + 40) * std::mem::size_of::<f64>())).bench_local(|| {
+        maps.adapt(black_box(&estimate), &outputs, 0.5);
+    });
+    black_box(maps.phi(0));
+}
