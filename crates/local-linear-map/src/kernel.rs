@@ -133,9 +133,13 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 }
 
 /// The dense update: leaf `r` moves by `c = rate h_r` toward `phi_star` and, if given,
-/// `a_star`.
+/// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero is left
+/// unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32 that
+/// is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter 12's
+/// training two leaves in three.
 #[inline(always)]
 fn dense<T: Value, const IN: usize, const OUT: usize>(
+    skip_zero: bool,
     phi: &mut [SVector<T, OUT>],
     a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
@@ -147,13 +151,20 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
         Some(a_star) => {
             for ((phi, a), &h) in phi.iter_mut().zip(a.iter_mut()).zip(h) {
                 let c = T::coefficient(rate * h);
+                if skip_zero && c == T::ZERO {
+                    continue;
+                }
                 blend(phi.as_mut_slice(), phi_star.as_slice(), c);
                 blend(a.as_mut_slice(), a_star.as_slice(), c);
             }
         }
         None => {
             for (phi, &h) in phi.iter_mut().zip(h) {
-                blend(phi.as_mut_slice(), phi_star.as_slice(), T::coefficient(rate * h));
+                let c = T::coefficient(rate * h);
+                if skip_zero && c == T::ZERO {
+                    continue;
+                }
+                blend(phi.as_mut_slice(), phi_star.as_slice(), c);
             }
         }
     }
@@ -190,6 +201,7 @@ macro_rules! with_feature {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
         fn $name<T: Value, const IN: usize, const OUT: usize>(
+            skip_zero: bool,
             phi: &mut [SVector<T, OUT>],
             a: &mut [SMatrix<T, OUT, IN>],
             h: &[f64],
@@ -197,7 +209,7 @@ macro_rules! with_feature {
             a_star: Option<&SMatrix<T, OUT, IN>>,
             rate: f64,
         ) {
-            dense(phi, a, h, phi_star, a_star, rate);
+            dense(skip_zero, phi, a, h, phi_star, a_star, rate);
         }
     };
 }
@@ -206,8 +218,10 @@ with_feature!(dense_avx2, "avx2");
 with_feature!(dense_avx512, "avx512f");
 
 /// The dense output update with `kernel` (the portable one if the CPU lacks it).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn adapt_dense<T: Value, const IN: usize, const OUT: usize>(
     kernel: Kernel,
+    skip_zero: bool,
     phi: &mut [SVector<T, OUT>],
     a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
@@ -219,14 +233,14 @@ pub(crate) fn adapt_dense<T: Value, const IN: usize, const OUT: usize>(
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
             // SAFETY: the CPU has AVX-512F, checked just above.
-            unsafe { dense_avx512(phi, a, h, phi_star, a_star, rate) }
+            unsafe { dense_avx512(skip_zero, phi, a, h, phi_star, a_star, rate) }
         }
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
             // SAFETY: the CPU has AVX2, checked just above.
-            unsafe { dense_avx2(phi, a, h, phi_star, a_star, rate) }
+            unsafe { dense_avx2(skip_zero, phi, a, h, phi_star, a_star, rate) }
         }
-        _ => dense(phi, a, h, phi_star, a_star, rate),
+        _ => dense(skip_zero, phi, a, h, phi_star, a_star, rate),
     }
 }
 
@@ -257,7 +271,7 @@ mod tests {
             for with_a in [true, false] {
                 let run = |k: Kernel| {
                     let (mut phi, mut a) = (phi0.clone(), a0.clone());
-                    adapt_dense(k, &mut phi, &mut a, &h, &phi_star, with_a.then_some(&a_star), 0.37);
+                    adapt_dense(k, true, &mut phi, &mut a, &h, &phi_star, with_a.then_some(&a_star), 0.37);
                     (phi, a)
                 };
                 let want = run(Kernel::Portable);
@@ -265,7 +279,7 @@ mod tests {
                     let mut phi: Vec<SVector<f32, 5>> = phi0.iter().map(|p| p.cast()).collect();
                     let mut a: Vec<SMatrix<f32, 5, 8>> = a0.iter().map(|m| m.cast()).collect();
                     let (ps, ast) = (phi_star.cast::<f32>(), a_star.cast::<f32>());
-                    adapt_dense(k, &mut phi, &mut a, &h, &ps, with_a.then_some(&ast), 0.37);
+                    adapt_dense(k, true, &mut phi, &mut a, &h, &ps, with_a.then_some(&ast), 0.37);
                     let bits: Vec<u32> = phi
                         .iter()
                         .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
@@ -287,6 +301,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn skipping_zero_coefficients_changes_no_bit_but_that_of_a_negative_zero() {
+        let (phi0, a0, h) = maps(504, 9);
+        // Coefficients from 1 down to far below f32's smallest (zero in f32), and exact zeros.
+        let h: Vec<f64> = h.iter().enumerate().map(|(i, &h)| if i % 7 == 3 { 0.0 } else { h }).collect();
+        let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
+        let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
+        let run64 = |k: Kernel, skip: bool, phi0: &[SVector<f64, 5>]| {
+            let (mut phi, mut a) = (phi0.to_vec(), a0.clone());
+            adapt_dense(k, skip, &mut phi, &mut a, &h, &phi_star, Some(&a_star), 0.37);
+            let bits: Vec<u64> =
+                phi.iter().flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect();
+            (
+                bits,
+                a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            )
+        };
+        let run32 = |k: Kernel, skip: bool, phi0: &[SVector<f64, 5>]| {
+            let mut phi: Vec<SVector<f32, 5>> = phi0.iter().map(|p| p.cast()).collect();
+            let mut a: Vec<SMatrix<f32, 5, 8>> = a0.iter().map(|m| m.cast()).collect();
+            let (ps, ast) = (phi_star.cast::<f32>(), a_star.cast::<f32>());
+            adapt_dense(k, skip, &mut phi, &mut a, &h, &ps, Some(&ast), 0.37);
+            let bits: Vec<u32> =
+                phi.iter().flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect();
+            (
+                bits,
+                a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            )
+        };
+        let skipped = h.iter().filter(|&&h| f32::coefficient(0.37 * h) == 0.0).count();
+        assert!(skipped > 400, "most leaves' f32 coefficients are zero ({skipped})");
+        for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
+            assert_eq!(run64(k, true, &phi0), run64(k, false, &phi0), "{} in f64", k.name());
+            assert_eq!(run32(k, true, &phi0), run32(k, false, &phi0), "{} in f32", k.name());
+        }
+        // A -0.0 where the coefficient is zero: the full update makes it +0.0, which is why
+        // the maps skip only when they hold no -0.0.
+        let mut with_zero = phi0.clone();
+        with_zero[500][3] = -0.0; // its target is 0.2, so 0 (t - v) is +0.0
+        let (bits, _) = run32(Kernel::Portable, false, &with_zero);
+        assert_eq!(f32::from_bits(bits[500 * 5 + 3]).to_bits(), 0.0f32.to_bits(), "-0.0 became +0.0");
+        let (bits, _) = run32(Kernel::Portable, true, &with_zero);
+        assert_eq!(f32::from_bits(bits[500 * 5 + 3]).to_bits(), (-0.0f32).to_bits(), "skipped: kept");
     }
 
     #[test]

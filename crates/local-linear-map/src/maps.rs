@@ -14,10 +14,22 @@ use serde::{Deserialize, Serialize};
 /// arrays indexed by the leaf indices of [`nested_som::NestedSom`], stored in f64 or, with
 /// [`Precision::F32`], in f32 (half the bytes the update moves; moves and estimates are still
 /// computed in f64).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct LocalLinearMaps<const IN: usize, const OUT: usize> {
     /// The per-leaf arrays, of one length.
     store: Store<IN, OUT>,
+    /// Whether a value may be `-0.0`. The dense update skips a leaf whose coefficient is zero
+    /// only when no value is: `v + 0 (t - v)` is `v` for every other value, but turns `-0.0`
+    /// into `+0.0`. The update never makes a `-0.0` of another value (a sum is `-0.0` only if
+    /// both its terms are), so a flag found false when the values are made stays false.
+    negative_zero: bool,
+}
+
+impl<const IN: usize, const OUT: usize> PartialEq for LocalLinearMaps<IN, OUT> {
+    /// Equal values (the flag follows from them, or is kept on the safe side).
+    fn eq(&self, other: &Self) -> bool {
+        self.store == other.store
+    }
 }
 
 /// How the outputs and matrices are stored.
@@ -101,7 +113,25 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         mut init: impl FnMut(usize) -> (SVector<f64, OUT>, SMatrix<f64, OUT, IN>),
     ) -> Self {
         let (phi, a) = (0..leaves).map(&mut init).unzip();
-        Self { store: Store::F64 { phi, a } }
+        Self::with_store(Store::F64 { phi, a })
+    }
+
+    /// Maps holding `store`, whose values are looked at for `-0.0`.
+    fn with_store(store: Store<IN, OUT>) -> Self {
+        fn any_negative_zero<T: Value>(values: impl Iterator<Item = T>) -> bool {
+            values.into_iter().any(|v| v == T::ZERO && v.to_f64().is_sign_negative())
+        }
+        let negative_zero = match &store {
+            Store::F64 { phi, a } => {
+                any_negative_zero(phi.iter().flat_map(|p| p.iter().copied()))
+                    || any_negative_zero(a.iter().flat_map(|m| m.iter().copied()))
+            }
+            Store::F32 { phi, a } => {
+                any_negative_zero(phi.iter().flat_map(|p| p.iter().copied()))
+                    || any_negative_zero(a.iter().flat_map(|m| m.iter().copied()))
+            }
+        };
+        Self { store, negative_zero }
     }
 
     /// Maps from their per-leaf parts, stored in f64.
@@ -121,7 +151,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if let Some(i) = a.iter().position(|m| !m.iter().all(|v| v.is_finite())) {
             return Err(PartsError { message: format!("matrix of leaf {i} is not finite") });
         }
-        Ok(Self { store: Store::F64 { phi, a } })
+        Ok(Self::with_store(Store::F64 { phi, a }))
     }
 
     /// The same maps stored in `precision` (to f32: each value rounded to nearest; to f64:
@@ -137,9 +167,9 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
                 phi: phi.iter().map(|p| p.cast::<f64>()).collect(),
                 a: a.iter().map(|m| m.cast::<f64>()).collect(),
             },
-            (store, _) => store,
+            (store, _) => return Self { store, ..self },
         };
-        Self { store }
+        Self::with_store(store)
     }
 
     /// How the maps are stored.
@@ -283,22 +313,26 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
+        let skip_zero = !self.negative_zero;
         match &mut self.store {
             Store::F64 { phi, a } => {
-                update(kernel, phi, a, &estimate.phi, estimate.a.as_ref(), outputs, rate)
+                update(kernel, skip_zero, phi, a, &estimate.phi, estimate.a.as_ref(), outputs, rate)
             }
             Store::F32 { phi, a } => {
                 let (phi_star, a_star) = (estimate.phi.cast::<f32>(), estimate.a.map(|m| m.cast::<f32>()));
-                update(kernel, phi, a, &phi_star, a_star.as_ref(), outputs, rate);
+                update(kernel, skip_zero, phi, a, &phi_star, a_star.as_ref(), outputs, rate);
             }
         }
     }
 }
 
 /// The update (12.11) of the leaves in `outputs` toward `phi_star` and `a_star`, in the
-/// arrays' own precision: dense through the vector kernels, sparse leaf by leaf.
+/// arrays' own precision: dense through the vector kernels (which pass over the leaves whose
+/// coefficient is zero if `skip_zero`), sparse leaf by leaf.
+#[allow(clippy::too_many_arguments)]
 fn update<T: Value, const IN: usize, const OUT: usize>(
     kernel: Kernel,
+    skip_zero: bool,
     phi: &mut [SVector<T, OUT>],
     a: &mut [SMatrix<T, OUT, IN>],
     phi_star: &SVector<T, OUT>,
@@ -308,7 +342,7 @@ fn update<T: Value, const IN: usize, const OUT: usize>(
 ) {
     if outputs.is_dense() {
         assert!(outputs.len() <= phi.len(), "more output weights than leaves");
-        adapt_dense(kernel, phi, a, outputs.weights(), phi_star, a_star, rate);
+        adapt_dense(kernel, skip_zero, phi, a, outputs.weights(), phi_star, a_star, rate);
     } else {
         for (leaf, h) in outputs.iter() {
             let c = T::coefficient(rate * h);
@@ -320,60 +354,7 @@ fn update<T: Value, const IN: usize, const OUT: usize>(
     }
 }
 
-impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
-    /// As [`LocalLinearMaps::adapt`] with [`NeighbourTargets::Shifted`]: leaf `r` moves its
-    /// output toward `phi* + A_s (w~_r - w~_s)`, `A_s` the estimate's matrix (the winner's own
-    /// if none was estimated), `w~_s` the winner's prototype `winner_prototype` and `w~_r`
-    /// leaf `r`'s, written by `prototype(r, out)`. Does not allocate.
-    ///
-    /// # Panics
-    /// If a leaf of `outputs` is out of range.
-    pub fn adapt_shifted(
-        &mut self,
-        estimate: &Estimate<IN, OUT>,
-        winner: usize,
-        winner_prototype: &SVector<f64, IN>,
-        outputs: &NodeWeights,
-        rate: f64,
-        mut prototype: impl FnMut(usize, &mut [f64]),
-    ) {
-        if !estimate.phi.iter().all(|v| v.is_finite()) {
-            return;
-        }
-        let a_shift = estimate.a.unwrap_or_else(|| self.matrix(winner));
-        let mut w = SVector::<f64, IN>::zeros();
-        let args = (estimate, &a_shift, winner_prototype, outputs, rate);
-        match &mut self.store {
-            Store::F64 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
-            Store::F32 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
-        }
-    }
-}
+mod shifted;
 
-/// The estimate, the matrix carrying it to a neighbour's prototype, the winner's prototype, the
-/// output neighbourhood and the rate of a shifted update.
-type ShiftedArgs<'a, const IN: usize, const OUT: usize> =
-    (&'a Estimate<IN, OUT>, &'a SMatrix<f64, OUT, IN>, &'a SVector<f64, IN>, &'a NodeWeights, f64);
-
-/// The shifted update in the arrays' own precision (targets computed in f64, then stored).
-fn shifted<T: Value, const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
-    (estimate, a_shift, winner_prototype, outputs, rate): ShiftedArgs<'_, IN, OUT>,
-    w: &mut SVector<f64, IN>,
-    prototype: &mut impl FnMut(usize, &mut [f64]),
-) {
-    let a_star = estimate.a.map(|m| m.map(T::from_f64));
-    for (leaf, h) in outputs.iter() {
-        let c = T::coefficient(rate * h);
-        if c == T::ZERO {
-            continue;
-        }
-        prototype(leaf, w.as_mut_slice());
-        let target = (estimate.phi + a_shift * (*w - winner_prototype)).map(T::from_f64);
-        blend(phi[leaf].as_mut_slice(), target.as_slice(), c);
-        if let Some(a_star) = &a_star {
-            blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
-        }
-    }
-}
+#[cfg(test)]
+mod tests;

@@ -1,8 +1,9 @@
 //! The exact update's two dense loops over every node, the weights' move `w += rate h (x - w)`
 //! and the neighbourhood products of a level (the outer product of its parents' products and
 //! its own factors), compiled for the default target and, on x86-64, with AVX2 (one unit of a
-//! 4-D input a vector), the one used chosen at run time (`VISUOMOTOR_KERNEL=portable` asks for
-//! the default target's, as for the output update of `local-linear-map`).
+//! 4-D input a vector) and AVX-512F (the weights' move two units of a 4-D input a vector), the
+//! one used chosen at run time (`VISUOMOTOR_KERNEL=portable` or `avx2` asks for that one, as
+//! for the output update of `local-linear-map`).
 //!
 //! Both compute every value with the same rounded operations in the same order (no fused
 //! multiply-add, which Rust does not form by itself), so the results are bit-identical on
@@ -17,17 +18,44 @@ use std::sync::OnceLock;
 
 use crate::lattice::flush;
 
-/// Whether the AVX2 code runs: the CPU has AVX2 and `VISUOMOTOR_KERNEL` does not ask for the
-/// portable code. Decided once per process.
-fn avx2() -> bool {
-    static AVX2: OnceLock<bool> = OnceLock::new();
-    *AVX2.get_or_init(|| {
-        #[cfg(target_arch = "x86_64")]
-        let has = std::arch::is_x86_feature_detected!("avx2");
-        #[cfg(not(target_arch = "x86_64"))]
-        let has = false;
-        has && std::env::var("VISUOMOTOR_KERNEL").map_or(true, |k| k.trim() != "portable")
+/// The code the loops run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Code {
+    /// The default target's.
+    Portable,
+    /// Compiled with AVX2.
+    Avx2,
+    /// The weights' move with AVX-512F (the products as with AVX2).
+    Avx512,
+}
+
+/// The widest code the CPU has, or a narrower one `VISUOMOTOR_KERNEL` asks for (`portable`,
+/// `avx2`). Decided once per process.
+fn code() -> Code {
+    static CODE: OnceLock<Code> = OnceLock::new();
+    *CODE.get_or_init(|| {
+        let asked = std::env::var("VISUOMOTOR_KERNEL").unwrap_or_default();
+        let fastest = fastest();
+        match asked.trim() {
+            "portable" => Code::Portable,
+            "avx2" if fastest != Code::Portable => Code::Avx2,
+            _ => fastest,
+        }
     })
+}
+
+/// The widest code the CPU has.
+fn fastest() -> Code {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Code::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Code::Avx2;
+        }
+    }
+    Code::Portable
 }
 
 /// `w += rate h (x - w)` for every unit `w` (of `L` weights) with its factor `h`.
@@ -77,6 +105,43 @@ fn blend_avx2<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate
     }
 }
 
+/// As `blend_avx2`, two units of 4 weights a vector, four units a round: `rate h` of four
+/// units at once (each the same rounded product as `rate * h`), spread over the eight lanes of
+/// two units each.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn blend_avx512<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+    use std::arch::x86_64::{
+        _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm512_add_pd, _mm512_broadcast_f64x4,
+        _mm512_castpd256_pd512, _mm512_loadu_pd, _mm512_mul_pd, _mm512_permutexvar_pd, _mm512_set_epi64,
+        _mm512_storeu_pd, _mm512_sub_pd,
+    };
+    if L != 4 {
+        blend_body(weights, x, h, rate);
+        return;
+    }
+    let units = h.len().min(weights.len() / 4);
+    let rounds = units / 4;
+    // SAFETY: `x` holds 4 values.
+    let xv = _mm512_broadcast_f64x4(unsafe { _mm256_loadu_pd(x.as_ptr()) });
+    let r = _mm256_set1_pd(rate);
+    let (low, high) = (_mm512_set_epi64(1, 1, 1, 1, 0, 0, 0, 0), _mm512_set_epi64(3, 3, 3, 3, 2, 2, 2, 2));
+    let (w, h4) = (weights.as_mut_ptr(), h.as_ptr());
+    for k in 0..rounds {
+        // SAFETY: units 4k..4k + 4 have their factors in `h` and their weights in `weights`.
+        unsafe {
+            let c = _mm512_castpd256_pd512(_mm256_mul_pd(r, _mm256_loadu_pd(h4.add(4 * k))));
+            for (half, lanes) in [(0, low), (1, high)] {
+                let at = w.add(16 * k + 8 * half);
+                let c = _mm512_permutexvar_pd(lanes, c);
+                let v = _mm512_loadu_pd(at);
+                _mm512_storeu_pd(at, _mm512_add_pd(v, _mm512_mul_pd(c, _mm512_sub_pd(xv, v))));
+            }
+        }
+    }
+    blend_body(&mut weights[16 * rounds..], x, &h[4 * rounds..units], rate);
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn outer_avx2(out: &mut [f64], parents: &[f64], f: &[f64]) {
@@ -85,24 +150,26 @@ fn outer_avx2(out: &mut [f64], parents: &[f64], f: &[f64]) {
 
 /// The dense weight update of a level of `L`-D inputs: unit `i` moves by `rate h[i]`.
 pub(crate) fn blend_dense<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
-    blend_with(avx2(), weights, x, h, rate);
+    blend_with(code(), weights, x, h, rate);
 }
 
-fn blend_with<const L: usize>(wide: bool, weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
+fn blend_with<const L: usize>(code: Code, weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
     #[cfg(target_arch = "x86_64")]
-    if wide {
-        // SAFETY: `wide` is true only where the CPU has AVX2 (`avx2()`, or the tests' check).
-        unsafe { blend_avx2(weights, x, h, rate) };
-        return;
+    match code {
+        // SAFETY: `code` is `Avx512` only where the CPU has AVX-512F (`fastest()`).
+        Code::Avx512 => return unsafe { blend_avx512(weights, x, h, rate) },
+        // SAFETY: and `Avx2` only where it has AVX2.
+        Code::Avx2 => return unsafe { blend_avx2(weights, x, h, rate) },
+        Code::Portable => {}
     }
-    let _ = wide;
+    let _ = code;
     blend_body(weights, x, h, rate);
 }
 
 /// A level's neighbourhood products from its parents' and its own factors `f`: `out` has
 /// `parents.len() * f.len()` values, parent by parent.
 pub(crate) fn outer(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    outer_with(avx2(), out, parents, f);
+    outer_with(code() != Code::Portable, out, parents, f);
 }
 
 fn outer_with(wide: bool, out: &mut [f64], parents: &[f64], f: &[f64]) {
@@ -133,27 +200,33 @@ mod tests {
     }
 
     #[test]
-    fn the_avx2_loops_give_the_portable_bits() {
-        #[cfg(target_arch = "x86_64")]
-        let has = std::arch::is_x86_feature_detected!("avx2");
-        #[cfg(not(target_arch = "x86_64"))]
-        let has = false;
-        if !has {
-            eprintln!("no AVX2 on this CPU: only the portable loops run");
-        }
+    fn the_wide_loops_give_the_portable_bits() {
+        let fastest = fastest();
+        let has = fastest != Code::Portable;
+        let codes: Vec<Code> = match fastest {
+            Code::Avx512 => vec![Code::Avx2, Code::Avx512],
+            Code::Avx2 => vec![Code::Avx2],
+            Code::Portable => {
+                eprintln!("no AVX2 on this CPU: only the portable loops run");
+                vec![]
+            }
+        };
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        for units in [0, 1, 3, 9, 56, 504] {
+        for units in [0, 1, 3, 4, 5, 9, 56, 503, 504] {
             let h: Vec<f64> = (0..units)
                 .map(|i| (-(i as f64) * 0.37).exp() * 1e-300_f64.powf((i % 3) as f64 / 2.0))
                 .collect();
             let x = [0.3, -1.7, 2e-3, 5.0];
             let start = values(4 * units, units as u64);
-            let run = |wide: bool| {
+            let run = |code: Code| {
                 let mut w = start.clone();
-                blend_with(wide, &mut w, &x, &h, 0.61);
+                blend_with(code, &mut w, &x, &h, 0.61);
                 w
             };
-            assert_eq!(bits(&run(has)), bits(&run(false)), "blend of {units} units");
+            let portable = run(Code::Portable);
+            for &code in &codes {
+                assert_eq!(bits(&run(code)), bits(&portable), "blend of {units} units, {code:?}");
+            }
             for n in [1, 4, 9, 10] {
                 let (parents, f) = (values(units, 7), values(n, 11));
                 let run = |wide: bool| {
