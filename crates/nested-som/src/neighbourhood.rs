@@ -3,7 +3,7 @@
 //! update, in scratch space allocated once.
 
 use crate::som::Level;
-use crate::{NestedSom, Winner};
+use crate::{NestedSom, Schedule, Winner};
 
 /// The nodes of one level that take part in an update, with their neighbourhood products, as
 /// two parallel arrays (nodes increasing).
@@ -165,12 +165,26 @@ impl NestedSom {
         nb: &mut Neighbourhood,
     ) {
         assert_eq!(nb.rates.len(), self.levels.len(), "neighbourhood made for another map");
+        // A schedule the level above has too is not evaluated again (an exponential one costs
+        // a `powf`; chapter 12's levels share their rates and output widths).
+        let mut above: Option<[(Schedule, f64); 3]> = None;
         for (k, level) in self.levels.iter().enumerate() {
             let s = winner.path[k] as usize;
-            nb.rates[k] = level.spec.rate.value(weight_progress);
+            let value = |i: usize, schedule: &Schedule, progress: f64| match above {
+                Some(above) if above[i].0 == *schedule => above[i].1,
+                _ => schedule.value(progress),
+            };
+            let spec = &level.spec;
+            let values = [
+                (spec.rate, value(0, &spec.rate, weight_progress)),
+                (spec.width, value(1, &spec.width, weight_progress)),
+                (spec.output_width, value(2, &spec.output_width, output_progress)),
+            ];
+            above = Some(values);
+            nb.rates[k] = values[0].1;
             let lattice = &level.lattice;
-            lattice.axis_tables(s, level.spec.width.value(weight_progress), &mut nb.weight_tables[k]);
-            lattice.axis_tables(s, level.spec.output_width.value(output_progress), &mut nb.output_tables[k]);
+            lattice.axis_tables(s, values[1].1, &mut nb.weight_tables[k]);
+            lattice.axis_tables(s, values[2].1, &mut nb.output_tables[k]);
             if self.cutoff == 0.0 {
                 lattice.products_into(&nb.weight_tables[k], &mut nb.weight_factors[k]);
                 lattice.products_into(&nb.output_tables[k], &mut nb.output_factors[k]);
