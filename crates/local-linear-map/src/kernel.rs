@@ -133,13 +133,48 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 }
 
 /// The dense update: leaf `r` moves by `c = rate h_r` toward `phi_star` and, if given,
-/// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero is left
-/// unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32 that
-/// is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter 12's
-/// training two leaves in three.
+/// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero may be
+/// left unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32
+/// that is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter
+/// 12's training two leaves in three.
+///
+/// The leaves are skipped only when a quarter or more of them can be, and then in runs of
+/// moving leaves, each run by a loop without a branch; otherwise every leaf is moved by the
+/// loop of [`dense_all`]. (A branch a leaf in that loop has the compiler vectorise it across
+/// leaves with gathers and scatters, in f32 1.7 times slower; and the loop over runs is slower
+/// than the plain one when there is little to skip.)
 #[inline(always)]
 fn dense<T: Value, const IN: usize, const OUT: usize>(
     skip_zero: bool,
+    phi: &mut [SVector<T, OUT>],
+    a: &mut [SMatrix<T, OUT, IN>],
+    h: &[f64],
+    phi_star: &SVector<T, OUT>,
+    a_star: Option<&SMatrix<T, OUT, IN>>,
+    rate: f64,
+) {
+    let n = h.len().min(phi.len()).min(a.len());
+    let zero = |h: f64| T::coefficient(rate * h) == T::ZERO;
+    if !skip_zero || 4 * h[..n].iter().filter(|&&h| zero(h)).count() < n {
+        dense_all(phi, a, h, phi_star, a_star, rate);
+        return;
+    }
+    let mut leaf = 0;
+    while leaf < n {
+        while leaf < n && zero(h[leaf]) {
+            leaf += 1;
+        }
+        let start = leaf;
+        while leaf < n && !zero(h[leaf]) {
+            leaf += 1;
+        }
+        dense_all(&mut phi[start..leaf], &mut a[start..leaf], &h[start..leaf], phi_star, a_star, rate);
+    }
+}
+
+/// Every leaf of `phi` and `a` moved (12.11) by `rate h_r`.
+#[inline(always)]
+fn dense_all<T: Value, const IN: usize, const OUT: usize>(
     phi: &mut [SVector<T, OUT>],
     a: &mut [SMatrix<T, OUT, IN>],
     h: &[f64],
@@ -151,20 +186,13 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
         Some(a_star) => {
             for ((phi, a), &h) in phi.iter_mut().zip(a.iter_mut()).zip(h) {
                 let c = T::coefficient(rate * h);
-                if skip_zero && c == T::ZERO {
-                    continue;
-                }
                 blend(phi.as_mut_slice(), phi_star.as_slice(), c);
                 blend(a.as_mut_slice(), a_star.as_slice(), c);
             }
         }
         None => {
             for (phi, &h) in phi.iter_mut().zip(h) {
-                let c = T::coefficient(rate * h);
-                if skip_zero && c == T::ZERO {
-                    continue;
-                }
-                blend(phi.as_mut_slice(), phi_star.as_slice(), c);
+                blend(phi.as_mut_slice(), phi_star.as_slice(), T::coefficient(rate * h));
             }
         }
     }
@@ -306,8 +334,9 @@ mod tests {
     #[test]
     fn skipping_zero_coefficients_changes_no_bit_but_that_of_a_negative_zero() {
         let (phi0, a0, h) = maps(504, 9);
-        // Coefficients from 1 down to far below f32's smallest (zero in f32), and exact zeros.
-        let h: Vec<f64> = h.iter().enumerate().map(|(i, &h)| if i % 7 == 3 { 0.0 } else { h }).collect();
+        // Coefficients from 1 down to far below f32's smallest (zero in f32), and exact zeros
+        // for two leaves in three (so that f64 too takes the runs of moving leaves).
+        let h: Vec<f64> = h.iter().enumerate().map(|(i, &h)| if i % 3 != 0 { 0.0 } else { h }).collect();
         let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
         let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
         let run64 = |k: Kernel, skip: bool, phi0: &[SVector<f64, 5>]| {
