@@ -183,6 +183,96 @@ fn outer_with(wide: bool, out: &mut [f64], parents: &[f64], f: &[f64]) {
     outer_body(out, parents, f);
 }
 
+/// The unit among `weights` (units of 4 values) nearest to `x`, and its squared distance, if
+/// the AVX-512 code runs and there are at least 16 units (below, the scalar search is as fast:
+/// `cargo bench -p nested-som -- winner_hierarchical`); `None` to have the caller search. See
+/// `nearest4_avx512`.
+pub(crate) fn nearest4(weights: &[f64], x: &[f64; 4]) -> Option<(usize, f64)> {
+    if weights.len() < 16 * 4 {
+        return None;
+    }
+    nearest4_with(code(), weights, x)
+}
+
+fn nearest4_with(code: Code, weights: &[f64], x: &[f64; 4]) -> Option<(usize, f64)> {
+    #[cfg(target_arch = "x86_64")]
+    if code == Code::Avx512 {
+        // SAFETY: `code` is `Avx512` only where the CPU has AVX-512F (`fastest()`).
+        return Some(unsafe { nearest4_avx512(weights, x) });
+    }
+    let _ = (code, weights, x);
+    None
+}
+
+/// The nearest of the units of 4 weights, eight units a round: their squared differences from
+/// `x` turned from unit by unit into component by component (four vectors of eight units) and
+/// summed `((s0 + s1) + s2) + s3`, the scalar search's order and roundings, so the distances
+/// are its bits; each lane keeps its first strict minimum, and of the lanes' minima the least
+/// distance wins, the lowest index among equals: the scalar search's choice (ties to the
+/// earliest unit; a distance that is not a number never wins). The units past the last eight
+/// are taken one by one.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn nearest4_avx512(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
+    use std::arch::x86_64::{
+        _CMP_EQ_OQ, _CMP_LT_OQ, _mm256_loadu_pd, _mm512_add_epi64, _mm512_add_pd, _mm512_broadcast_f64x4,
+        _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_mask_blend_epi64, _mm512_mask_blend_pd,
+        _mm512_mask_reduce_min_epu64, _mm512_mul_pd, _mm512_permutex2var_pd, _mm512_reduce_min_pd,
+        _mm512_set_epi64, _mm512_set1_epi64, _mm512_set1_pd, _mm512_sub_pd,
+    };
+    let units = weights.len() / 4;
+    let rounds = units / 8;
+    // SAFETY: `x` holds 4 values.
+    let xv = _mm512_broadcast_f64x4(unsafe { _mm256_loadu_pd(x.as_ptr()) });
+    // Component j of units 0-3 (first half) and j + 1 (second half), from two vectors of two
+    // units each; then component j of units 0-7 from two such.
+    let (lo, hi) = (_mm512_set_epi64(13, 9, 5, 1, 12, 8, 4, 0), _mm512_set_epi64(15, 11, 7, 3, 14, 10, 6, 2));
+    let (first, second) =
+        (_mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0), _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4));
+    let mut best_d = _mm512_set1_pd(f64::INFINITY);
+    let mut best_i = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+    let mut index = best_i;
+    let eight = _mm512_set1_epi64(8);
+    let w = weights.as_ptr();
+    for k in 0..rounds {
+        // SAFETY: units 8k..8k + 8 lie in `weights`.
+        let [a, b, c, d] = std::array::from_fn(|q| unsafe {
+            let diff = _mm512_sub_pd(xv, _mm512_loadu_pd(w.add(32 * k + 8 * q)));
+            _mm512_mul_pd(diff, diff)
+        });
+        let (ab_lo, ab_hi) = (_mm512_permutex2var_pd(a, lo, b), _mm512_permutex2var_pd(a, hi, b));
+        let (cd_lo, cd_hi) = (_mm512_permutex2var_pd(c, lo, d), _mm512_permutex2var_pd(c, hi, d));
+        let s0 = _mm512_permutex2var_pd(ab_lo, first, cd_lo);
+        let s1 = _mm512_permutex2var_pd(ab_lo, second, cd_lo);
+        let s2 = _mm512_permutex2var_pd(ab_hi, first, cd_hi);
+        let s3 = _mm512_permutex2var_pd(ab_hi, second, cd_hi);
+        let dist = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(s0, s1), s2), s3);
+        let better = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(dist, best_d);
+        best_d = _mm512_mask_blend_pd(better, best_d, dist);
+        best_i = _mm512_mask_blend_epi64(better, best_i, index);
+        index = _mm512_add_epi64(index, eight);
+    }
+    // A lane's distance is never a NaN (one never wins); all infinite: the first unit stands,
+    // as in the scalar search.
+    let least = _mm512_reduce_min_pd(best_d);
+    let mut best = if least == f64::INFINITY {
+        (0, f64::INFINITY)
+    } else {
+        let at = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(best_d, _mm512_set1_pd(least));
+        (_mm512_mask_reduce_min_epu64(at, best_i) as usize, least)
+    };
+    for (unit, u) in weights.chunks_exact(4).enumerate().skip(8 * rounds) {
+        let mut d = 0.0;
+        for (a, b) in x.iter().zip(u) {
+            d += (a - b) * (a - b);
+        }
+        if d < best.1 {
+            best = (unit, d);
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,6 +330,53 @@ mod tests {
                     portable.iter().all(|&v| v == 0.0 || v.abs() >= f64::MIN_POSITIVE),
                     "subnormals flushed"
                 );
+            }
+        }
+    }
+
+    /// The scalar search's answer: the first unit at the least distance, summed in order.
+    fn nearest_by_scan(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        for (unit, w) in weights.chunks_exact(4).enumerate() {
+            let d = x.iter().zip(w).fold(0.0, |d, (a, b)| d + (a - b) * (a - b));
+            if d < best.1 {
+                best = (unit, d);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_wide_nearest_search_gives_the_scalar_unit_and_distance() {
+        if fastest() != Code::Avx512 {
+            eprintln!("no AVX-512 on this CPU: the scalar search runs");
+            assert_eq!(nearest4_with(fastest(), &values(8, 1), &[0.0; 4]), None);
+            return;
+        }
+        for units in [0, 1, 7, 8, 9, 15, 16, 17, 56, 63, 504] {
+            for seed in 0..4 {
+                let mut w = values(4 * units, 31 * units as u64 + seed);
+                let x = [0.1, -0.2, 0.05, 0.3];
+                let check = |w: &[f64], x: &[f64; 4], what: &str| {
+                    let (i, d) = nearest4_with(Code::Avx512, w, x).expect("the wide search runs");
+                    let (j, e) = nearest_by_scan(w, x);
+                    assert_eq!((i, d.to_bits()), (j, e.to_bits()), "{units} units, seed {seed}: {what}");
+                };
+                check(&w, &x, "random");
+                if units >= 12 {
+                    // Ties in other lanes and rounds: the first unit wins.
+                    for u in [11, 3, units - 1] {
+                        w.copy_within(4 * 2..4 * 3, 4 * u);
+                    }
+                    // Unit 2 at the input, and units 10 (its lane, the next round) and the last
+                    // as far: the least distance three times.
+                    w[8..12].copy_from_slice(&x);
+                    w.copy_within(8..12, 4 * 10);
+                    w.copy_within(8..12, 4 * (units - 1));
+                    check(&w, &x, "ties");
+                }
+                check(&w, &[f64::NAN, 0.0, 0.0, 0.0], "input not a number");
+                check(&w, &[1e200, 0.0, 0.0, 0.0], "every distance infinite");
             }
         }
     }

@@ -113,8 +113,13 @@ fn nearest_fixed<const L: usize>(level: &Level, x: &[f64], range: std::ops::Rang
         }
         d
     };
-    // Two units per round, with independent chains, then a branch-free choice.
     let weights = &level.weights[range.start * L..range.end * L];
+    if L == 4
+        && let Some((i, d)) = crate::wide::nearest4(weights, x.as_slice().try_into().expect("4 values"))
+    {
+        return (range.start + i, d);
+    }
+    // Two units per round, with independent chains, then a branch-free choice.
     let (mut best_i, mut best_d) = (0usize, f64::INFINITY);
     let mut pairs = weights.chunks_exact(2 * L);
     let mut i = 0;
