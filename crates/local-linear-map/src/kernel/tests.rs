@@ -1,0 +1,125 @@
+//! Tests of the kernels: every kernel the CPU has against the portable one, the skip of zero
+//! coefficients, the matrix-vector product's bits.
+
+use super::*;
+
+/// Values of every magnitude and sign, and rates down to subnormal products.
+fn maps(leaves: usize, seed: u64) -> (Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>, Vec<f64>) {
+    let mut s = seed;
+    let mut next = || {
+        s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+        (u - 0.5) * 10f64.powi(((s >> 3) % 13) as i32 - 6)
+    };
+    let phi = (0..leaves).map(|_| SVector::from_fn(|_, _| next())).collect();
+    let a = (0..leaves).map(|_| SMatrix::from_fn(|_, _| next())).collect();
+    let h = (0..leaves).map(|i| (-(i as f64) * 0.7).exp()).collect();
+    (phi, a, h)
+}
+
+#[test]
+fn every_kernel_the_cpu_has_gives_the_portable_bits() {
+    for leaves in [0, 1, 3, 7, 56, 504] {
+        let (phi0, a0, h) = maps(leaves, leaves as u64);
+        let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
+        let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
+        for with_a in [true, false] {
+            let run = |k: Kernel| {
+                let (mut phi, mut a) = (phi0.clone(), a0.clone());
+                adapt_dense(k, true, &mut phi, &mut a, &h, &phi_star, with_a.then_some(&a_star), 0.37);
+                (phi, a)
+            };
+            let want = run(Kernel::Portable);
+            let run32 = |k: Kernel| {
+                let mut phi: Vec<SVector<f32, 5>> = phi0.iter().map(|p| p.cast()).collect();
+                let mut a: Vec<SMatrix<f32, 5, 8>> = a0.iter().map(|m| m.cast()).collect();
+                let (ps, ast) = (phi_star.cast::<f32>(), a_star.cast::<f32>());
+                adapt_dense(k, true, &mut phi, &mut a, &h, &ps, with_a.then_some(&ast), 0.37);
+                let bits: Vec<u32> = phi
+                    .iter()
+                    .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                    .chain(a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                    .collect();
+                bits
+            };
+            let want32 = run32(Kernel::Portable);
+            for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
+                let got = run(k);
+                let bits = |v: &(Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>)| -> Vec<u64> {
+                    v.0.iter()
+                        .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                        .chain(v.1.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                        .collect()
+                };
+                assert_eq!(bits(&got), bits(&want), "{} at {leaves} leaves", k.name());
+                assert_eq!(run32(k), want32, "{} in f32 at {leaves} leaves", k.name());
+            }
+        }
+    }
+}
+
+#[test]
+fn skipping_zero_coefficients_changes_no_bit_but_that_of_a_negative_zero() {
+    let (phi0, a0, h) = maps(504, 9);
+    // Coefficients from 1 down to far below f32's smallest (zero in f32), and exact zeros
+    // for two leaves in three (so that f64 too takes the runs of moving leaves).
+    let h: Vec<f64> = h.iter().enumerate().map(|(i, &h)| if i % 3 != 0 { 0.0 } else { h }).collect();
+    let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
+    let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
+    let run64 = |k: Kernel, skip: bool, phi0: &[SVector<f64, 5>]| {
+        let (mut phi, mut a) = (phi0.to_vec(), a0.clone());
+        adapt_dense(k, skip, &mut phi, &mut a, &h, &phi_star, Some(&a_star), 0.37);
+        let bits: Vec<u64> =
+            phi.iter().flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect();
+        (bits, a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>())
+    };
+    let run32 = |k: Kernel, skip: bool, phi0: &[SVector<f64, 5>]| {
+        let mut phi: Vec<SVector<f32, 5>> = phi0.iter().map(|p| p.cast()).collect();
+        let mut a: Vec<SMatrix<f32, 5, 8>> = a0.iter().map(|m| m.cast()).collect();
+        let (ps, ast) = (phi_star.cast::<f32>(), a_star.cast::<f32>());
+        adapt_dense(k, skip, &mut phi, &mut a, &h, &ps, Some(&ast), 0.37);
+        let bits: Vec<u32> =
+            phi.iter().flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect();
+        (bits, a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>())
+    };
+    let skipped = h.iter().filter(|&&h| f32::coefficient(0.37 * h) == 0.0).count();
+    assert!(skipped > 400, "most leaves' f32 coefficients are zero ({skipped})");
+    for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
+        assert_eq!(run64(k, true, &phi0), run64(k, false, &phi0), "{} in f64", k.name());
+        assert_eq!(run32(k, true, &phi0), run32(k, false, &phi0), "{} in f32", k.name());
+    }
+    // A -0.0 where the coefficient is zero: the full update makes it +0.0, which is why
+    // the maps skip only when they hold no -0.0.
+    let mut with_zero = phi0.clone();
+    with_zero[500][3] = -0.0; // its target is 0.2, so 0 (t - v) is +0.0
+    let (bits, _) = run32(Kernel::Portable, false, &with_zero);
+    assert_eq!(f32::from_bits(bits[500 * 5 + 3]).to_bits(), 0.0f32.to_bits(), "-0.0 became +0.0");
+    let (bits, _) = run32(Kernel::Portable, true, &with_zero);
+    assert_eq!(f32::from_bits(bits[500 * 5 + 3]).to_bits(), (-0.0f32).to_bits(), "skipped: kept");
+}
+
+#[test]
+fn the_matrix_vector_product_has_nalgebras_bits() {
+    let (phi, a, _) = maps(64, 5);
+    for (m, p) in a.iter().zip(&phi) {
+        let v = SVector::<f64, 8>::from_fn(|i, _| p[i % 5] * (i as f64 - 3.5));
+        let bits = |y: SVector<f64, 5>| y.map(f64::to_bits);
+        assert_eq!(bits(mat_vec(m, &v)), bits(m * v));
+        let m32 = m.cast::<f32>();
+        assert_eq!(bits(mat_vec(&m32, &v)), bits(m32.cast::<f64>() * v), "f32 widened");
+    }
+    let one = SMatrix::<f64, 3, 1>::new(-0.0, 2.0, f64::MIN_POSITIVE);
+    let v = SVector::<f64, 1>::new(-1.5);
+    assert_eq!(mat_vec(&one, &v).map(f64::to_bits), (one * v).map(f64::to_bits));
+    let none = SMatrix::<f64, 2, 0>::zeros();
+    assert_eq!(mat_vec(&none, &SVector::<f64, 0>::zeros()), SVector::<f64, 2>::zeros());
+}
+
+#[test]
+fn the_portable_kernel_is_always_there_and_names_round_trip() {
+    assert!(Kernel::Portable.is_available());
+    assert!(Kernel::active().is_available());
+    for k in Kernel::ALL {
+        assert_eq!(Kernel::ALL.into_iter().find(|j| j.name() == k.name()), Some(k));
+    }
+}
