@@ -118,18 +118,9 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
 
     /// Maps holding `store`, whose values are looked at for `-0.0`.
     fn with_store(store: Store<IN, OUT>) -> Self {
-        fn any_negative_zero<T: Value>(values: impl Iterator<Item = T>) -> bool {
-            values.into_iter().any(|v| v == T::ZERO && v.to_f64().is_sign_negative())
-        }
         let negative_zero = match &store {
-            Store::F64 { phi, a } => {
-                any_negative_zero(phi.iter().flat_map(|p| p.iter().copied()))
-                    || any_negative_zero(a.iter().flat_map(|m| m.iter().copied()))
-            }
-            Store::F32 { phi, a } => {
-                any_negative_zero(phi.iter().flat_map(|p| p.iter().copied()))
-                    || any_negative_zero(a.iter().flat_map(|m| m.iter().copied()))
-            }
+            Store::F64 { phi, a } => holds_negative_zero(phi, a),
+            Store::F32 { phi, a } => holds_negative_zero(phi, a),
         };
         Self { store, negative_zero }
     }
@@ -324,6 +315,15 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
             }
         }
     }
+}
+
+/// Whether an output or matrix value is `-0.0`.
+fn holds_negative_zero<T: Value, const IN: usize, const OUT: usize>(
+    phi: &[SVector<T, OUT>],
+    a: &[SMatrix<T, OUT, IN>],
+) -> bool {
+    let negative_zero = |v: &T| *v == T::ZERO && v.to_f64().is_sign_negative();
+    phi.iter().any(|p| p.iter().any(negative_zero)) || a.iter().any(|m| m.iter().any(negative_zero))
 }
 
 /// The update (12.11) of the leaves in `outputs` toward `phi_star` and `a_star`, in the

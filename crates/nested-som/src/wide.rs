@@ -262,10 +262,7 @@ fn nearest4_avx512(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
         (_mm512_mask_reduce_min_epu64(at, best_i) as usize, least)
     };
     for (unit, u) in weights.chunks_exact(4).enumerate().skip(8 * rounds) {
-        let mut d = 0.0;
-        for (a, b) in x.iter().zip(u) {
-            d += (a - b) * (a - b);
-        }
+        let d = crate::winner::distance2(x, u);
         if d < best.1 {
             best = (unit, d);
         }
