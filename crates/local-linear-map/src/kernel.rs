@@ -35,6 +35,8 @@ pub(crate) trait Value:
     fn coefficient(c: f64) -> Self;
     /// The value in f64 (exact).
     fn to_f64(self) -> f64;
+    /// Whether [`Value::coefficient`] of `c` is zero, without converting it.
+    fn is_zero_coefficient(c: f64) -> bool;
 }
 
 /// The smallest update coefficient applied in f32 storage, 2^-60.
@@ -51,6 +53,9 @@ impl Value for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    fn is_zero_coefficient(c: f64) -> bool {
+        c == 0.0
+    }
 }
 
 impl Value for f32 {
@@ -65,6 +70,10 @@ impl Value for f32 {
     }
     fn to_f64(self) -> f64 {
         f64::from(self)
+    }
+    fn is_zero_coefficient(c: f64) -> bool {
+        // A coefficient at or above 2^-60 in size is an f32 normal number, never zero.
+        c.abs() < F32_SMALLEST_COEFFICIENT
     }
 }
 
@@ -136,13 +145,14 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 /// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero may be
 /// left unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32
 /// that is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter
-/// 12's training two leaves in three.
+/// 12's training four leaves in five.
 ///
-/// The leaves are skipped only when a quarter or more of them can be, and then in runs of
-/// moving leaves, each run by a loop without a branch; otherwise every leaf is moved by the
-/// loop of [`dense_all`]. (A branch a leaf in that loop has the compiler vectorise it across
-/// leaves with gathers and scatters, in f32 1.7 times slower; and the loop over runs is slower
-/// than the plain one when there is little to skip.)
+/// The leaves are taken 64 at a time: a mask of those that move (one comparison a leaf, no
+/// conversion), and when a quarter or more of them stay, the runs of moving leaves found in
+/// the mask are each moved by a loop without a branch; otherwise all 64 by the loop of
+/// [`dense_all`]. (A branch a leaf in that loop has the compiler vectorise it across leaves
+/// with gathers and scatters, in f32 1.7 times slower; and the loop over runs is slower than
+/// the plain one when there is little to skip.)
 #[inline(always)]
 fn dense<T: Value, const IN: usize, const OUT: usize>(
     skip_zero: bool,
@@ -154,21 +164,31 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
     rate: f64,
 ) {
     let n = h.len().min(phi.len()).min(a.len());
-    let zero = |h: f64| T::coefficient(rate * h) == T::ZERO;
-    if !skip_zero || 4 * h[..n].iter().filter(|&&h| zero(h)).count() < n {
+    if !skip_zero {
         dense_all(phi, a, h, phi_star, a_star, rate);
         return;
     }
-    let mut leaf = 0;
-    while leaf < n {
-        while leaf < n && zero(h[leaf]) {
-            leaf += 1;
+    let mut first = 0;
+    while first < n {
+        let end = (first + 64).min(n);
+        let len = end - first;
+        let mut moving = 0u64;
+        for (i, &h) in h[first..end].iter().enumerate() {
+            moving |= u64::from(!T::is_zero_coefficient(rate * h)) << i;
         }
-        let start = leaf;
-        while leaf < n && !zero(h[leaf]) {
-            leaf += 1;
+        if 4 * (len - moving.count_ones() as usize) < len {
+            dense_all(&mut phi[first..end], &mut a[first..end], &h[first..end], phi_star, a_star, rate);
+        } else {
+            while moving != 0 {
+                let start = moving.trailing_zeros() as usize;
+                // The run ends at the first clear bit above `start` (64 if none).
+                let run = (!(moving >> start)).trailing_zeros() as usize;
+                let (from, to) = (first + start, first + start + run);
+                dense_all(&mut phi[from..to], &mut a[from..to], &h[from..to], phi_star, a_star, rate);
+                moving = if start + run >= 64 { 0 } else { moving & (u64::MAX << (start + run)) };
+            }
         }
-        dense_all(&mut phi[start..leaf], &mut a[start..leaf], &h[start..leaf], phi_star, a_star, rate);
+        first = end;
     }
 }
 

@@ -184,24 +184,100 @@ fn outer_with(wide: bool, out: &mut [f64], parents: &[f64], f: &[f64]) {
 }
 
 /// The unit among `weights` (units of 4 values) nearest to `x`, and its squared distance, if
-/// the AVX-512 code runs and there are at least 16 units (below, the scalar search is as fast:
-/// `cargo bench -p nested-som -- winner_hierarchical`); `None` to have the caller search. See
-/// `nearest4_avx512`.
+/// wide code runs and there are enough units for it to be faster: 16 for AVX-512 (eight units a
+/// round), 8 for AVX2 (four a round; measured on a 9-unit sub-lattice under a 56-unit one, a
+/// test trial of chapter 12, `cargo bench -p visuomotor-experiment --bench learner --
+/// evaluation_trial`); `None` to have the caller search. See `nearest4_avx512`,
+/// `nearest4_avx2`.
 pub(crate) fn nearest4(weights: &[f64], x: &[f64; 4]) -> Option<(usize, f64)> {
-    if weights.len() < 16 * 4 {
+    let code = code();
+    let fewest = match code {
+        Code::Avx512 => 16,
+        _ => 8,
+    };
+    if weights.len() < fewest * 4 {
         return None;
     }
-    nearest4_with(code(), weights, x)
+    nearest4_with(code, weights, x)
 }
 
 fn nearest4_with(code: Code, weights: &[f64], x: &[f64; 4]) -> Option<(usize, f64)> {
     #[cfg(target_arch = "x86_64")]
-    if code == Code::Avx512 {
+    match code {
         // SAFETY: `code` is `Avx512` only where the CPU has AVX-512F (`fastest()`).
-        return Some(unsafe { nearest4_avx512(weights, x) });
+        Code::Avx512 => return Some(unsafe { nearest4_avx512(weights, x) }),
+        // SAFETY: and `Avx2` only where it has AVX2.
+        Code::Avx2 => return Some(unsafe { nearest4_avx2(weights, x) }),
+        Code::Portable => {}
     }
     let _ = (code, weights, x);
     None
+}
+
+/// As `nearest4_avx512`, four units a round: their squared differences from `x` (a vector a
+/// unit) transposed into four vectors of one component of four units and summed
+/// `((s0 + s1) + s2) + s3`, the scalar search's sums; each lane keeps its first strict minimum
+/// and of the lanes' minima the least distance wins, the lowest index among equals.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn nearest4_avx2(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
+    use std::arch::x86_64::{
+        _CMP_LT_OQ, _mm256_add_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_loadu_pd, _mm256_mul_pd,
+        _mm256_permute2f128_pd, _mm256_set_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
+        _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+    let units = weights.len() / 4;
+    let rounds = units / 4;
+    // SAFETY: `x` holds 4 values.
+    let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+    let mut best_d = _mm256_set1_pd(f64::INFINITY);
+    // Unit indices as f64 (exact far beyond any lattice's size), moved by the same blend.
+    let mut best_i = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+    let mut index = best_i;
+    let four = _mm256_set1_pd(4.0);
+    let w = weights.as_ptr();
+    for k in 0..rounds {
+        // SAFETY: units 4k..4k + 4 lie in `weights`.
+        let [a, b, c, d] = std::array::from_fn(|q| unsafe {
+            let diff = _mm256_sub_pd(xv, _mm256_loadu_pd(w.add(16 * k + 4 * q)));
+            _mm256_mul_pd(diff, diff)
+        });
+        // [a0 b0 a2 b2], [a1 b1 a3 b3], and the same of c and d; then component j of a-d.
+        let (ab0, ab1) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+        let (cd0, cd1) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+        let s0 = _mm256_permute2f128_pd::<0x20>(ab0, cd0);
+        let s1 = _mm256_permute2f128_pd::<0x20>(ab1, cd1);
+        let s2 = _mm256_permute2f128_pd::<0x31>(ab0, cd0);
+        let s3 = _mm256_permute2f128_pd::<0x31>(ab1, cd1);
+        let dist = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(s0, s1), s2), s3);
+        let better = _mm256_cmp_pd::<_CMP_LT_OQ>(dist, best_d);
+        best_d = _mm256_blendv_pd(best_d, dist, better);
+        best_i = _mm256_blendv_pd(best_i, index, better);
+        index = _mm256_add_pd(index, four);
+    }
+    let (mut ds, mut is) = ([0.0; 4], [0.0; 4]);
+    // SAFETY: both hold 4 values.
+    unsafe {
+        _mm256_storeu_pd(ds.as_mut_ptr(), best_d);
+        _mm256_storeu_pd(is.as_mut_ptr(), best_i);
+    }
+    // A lane's distance is never a NaN (one never wins); all infinite: the first unit stands,
+    // as in the scalar search.
+    let mut best = (0, f64::INFINITY);
+    for (&d, &i) in ds.iter().zip(&is) {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let i = i as usize;
+        if d < best.1 || (d == best.1 && d != f64::INFINITY && i < best.0) {
+            best = (i, d);
+        }
+    }
+    for (unit, u) in weights.chunks_exact(4).enumerate().skip(4 * rounds) {
+        let d = crate::winner::distance2(x, u);
+        if d < best.1 {
+            best = (unit, d);
+        }
+    }
+    best
 }
 
 /// The nearest of the units of 4 weights, eight units a round: their squared differences from
@@ -345,19 +421,29 @@ mod tests {
 
     #[test]
     fn the_wide_nearest_search_gives_the_scalar_unit_and_distance() {
-        if fastest() != Code::Avx512 {
-            eprintln!("no AVX-512 on this CPU: the scalar search runs");
-            assert_eq!(nearest4_with(fastest(), &values(8, 1), &[0.0; 4]), None);
-            return;
-        }
-        for units in [0, 1, 7, 8, 9, 15, 16, 17, 56, 63, 504] {
+        let codes: Vec<Code> = match fastest() {
+            Code::Avx512 => vec![Code::Avx2, Code::Avx512],
+            Code::Avx2 => vec![Code::Avx2],
+            Code::Portable => {
+                eprintln!("no AVX2 on this CPU: the scalar search runs");
+                assert_eq!(nearest4_with(Code::Portable, &values(8, 1), &[0.0; 4]), None);
+                return;
+            }
+        };
+        for units in [0, 1, 3, 4, 5, 7, 8, 9, 15, 16, 17, 56, 63, 504] {
             for seed in 0..4 {
                 let mut w = values(4 * units, 31 * units as u64 + seed);
                 let x = [0.1, -0.2, 0.05, 0.3];
                 let check = |w: &[f64], x: &[f64; 4], what: &str| {
-                    let (i, d) = nearest4_with(Code::Avx512, w, x).expect("the wide search runs");
                     let (j, e) = nearest_by_scan(w, x);
-                    assert_eq!((i, d.to_bits()), (j, e.to_bits()), "{units} units, seed {seed}: {what}");
+                    for &code in &codes {
+                        let (i, d) = nearest4_with(code, w, x).expect("the wide search runs");
+                        assert_eq!(
+                            (i, d.to_bits()),
+                            (j, e.to_bits()),
+                            "{units} units, seed {seed}, {code:?}: {what}"
+                        );
+                    }
                 };
                 check(&w, &x, "random");
                 if units >= 12 {
@@ -370,6 +456,8 @@ mod tests {
                     w[8..12].copy_from_slice(&x);
                     w.copy_within(8..12, 4 * 10);
                     w.copy_within(8..12, 4 * (units - 1));
+                    // And unit 5, in a lane before unit 2's (AVX2) or the same round (AVX-512).
+                    w.copy_within(8..12, 4 * 5);
                     check(&w, &x, "ties");
                 }
                 check(&w, &[f64::NAN, 0.0, 0.0, 0.0], "input not a number");

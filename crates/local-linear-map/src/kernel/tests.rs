@@ -99,6 +99,45 @@ fn skipping_zero_coefficients_changes_no_bit_but_that_of_a_negative_zero() {
 }
 
 #[test]
+fn the_zero_test_is_the_coefficients_and_runs_of_any_shape_give_the_full_updates_bits() {
+    let small = F32_SMALLEST_COEFFICIENT;
+    for c in [0.0, -0.0, small, -small, small * (1.0 - 1e-16), 1e-300, 1.0, f64::INFINITY, f64::NAN] {
+        assert_eq!(f64::is_zero_coefficient(c), f64::coefficient(c) == 0.0, "f64 {c:e}");
+        assert_eq!(f32::is_zero_coefficient(c), f32::coefficient(c) == 0.0, "f32 {c:e}");
+    }
+    let phi_star = SVector::<f64, 5>::from_fn(|i, _| i as f64 * 0.3 - 0.7);
+    let a_star = SMatrix::<f64, 5, 8>::from_fn(|i, j| (i * 8 + j) as f64 * 1e-2 - 0.1);
+    // Which leaves move: none, all, runs across the 64-leaf blocks' borders, a moving leaf at
+    // each end, scattered leaves; over leaf counts around the block size.
+    type Moves = fn(usize) -> bool;
+    let patterns: [(&str, Moves); 5] = [
+        ("none", |_| false),
+        ("all", |_| true),
+        ("runs of 50", |i| (i / 50) % 2 == 0),
+        ("ends", |i| i == 0 || i % 64 == 63),
+        ("scattered", |i| (i * 37) % 11 < 3),
+    ];
+    for leaves in [1, 63, 64, 65, 128, 200, 504] {
+        let (phi0, a0, _) = maps(leaves, 100 + leaves as u64);
+        for (name, moves) in patterns {
+            let h: Vec<f64> =
+                (0..leaves).map(|i| if moves(i) { 0.5 + 1e-3 * i as f64 } else { 0.0 }).collect();
+            let run = |k: Kernel, skip: bool| {
+                let (mut phi, mut a) = (phi0.clone(), a0.clone());
+                adapt_dense(k, skip, &mut phi, &mut a, &h, &phi_star, Some(&a_star), 0.37);
+                let bits = phi.iter().flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+                bits.chain(a.iter().flat_map(|m| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                    .collect::<Vec<u64>>()
+            };
+            let want = run(Kernel::Portable, false);
+            for k in Kernel::ALL.into_iter().filter(|k| k.is_available()) {
+                assert!(run(k, true) == want, "{} with {leaves} leaves, {name}", k.name());
+            }
+        }
+    }
+}
+
+#[test]
 fn the_matrix_vector_product_has_nalgebras_bits() {
     let (phi, a, _) = maps(64, 5);
     for (m, p) in a.iter().zip(&phi) {
