@@ -1,13 +1,14 @@
 //! The exact update's two dense loops over every node, the weights' move `w += rate h (x - w)`
 //! and the neighbourhood products of a level (the outer product of its parents' products and
-//! its own factors), compiled for the default target and, on x86-64, with AVX2 (one unit of a
-//! 4-D input a vector) and AVX-512F (the weights' move two units of a 4-D input a vector), the
-//! one used chosen at run time (`VISUOMOTOR_KERNEL=portable` or `avx2` asks for that one, as
-//! for the output update of `local-linear-map`).
+//! its own factors), and the search for the unit nearest a 4-D input, compiled for the default
+//! target and, on x86-64, with AVX2 (the weights' move one unit of a 4-D input a vector, the
+//! search four units a round) and AVX-512F (two units a vector, eight a round), the one used
+//! chosen at run time (`VISUOMOTOR_KERNEL=portable` or `avx2` asks for that one, as for the
+//! output update of `local-linear-map`).
 //!
-//! Both compute every value with the same rounded operations in the same order (no fused
-//! multiply-add, which Rust does not form by itself), so the results are bit-identical on
-//! every CPU; the tests compare the two.
+//! Every code computes every value with the same rounded operations in the same order (no
+//! fused multiply-add, which Rust does not form by itself) and the search makes the scalar
+//! search's choice, so the results are bit-identical on every CPU; the tests compare them.
 //!
 //! Why this file allows `unsafe`: calling a function compiled for a CPU feature the caller was
 //! not compiled with is `unsafe` in Rust; each call here follows the run-time check that the
