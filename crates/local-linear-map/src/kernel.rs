@@ -145,7 +145,7 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 /// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero may be
 /// left unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32
 /// that is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter
-/// 12's training four leaves in five.
+/// 12's training two leaves in three.
 ///
 /// The leaves are taken 64 at a time: a mask of those that move (one comparison a leaf, no
 /// conversion), and when a quarter or more of them stay, the runs of moving leaves found in
