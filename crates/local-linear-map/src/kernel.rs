@@ -147,10 +147,10 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 /// that is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter
 /// 12's training two leaves in three.
 ///
-/// The leaves are taken 64 at a time: a mask of those that move (one comparison a leaf, no
-/// conversion), and when a quarter or more of them stay, the runs of moving leaves found in
-/// the mask are each moved by a loop without a branch; otherwise all 64 by the loop of
-/// [`dense_all`]. (A branch a leaf in that loop has the compiler vectorise it across leaves
+/// The leaves are skipped only when a quarter or more of them can be; then they are taken 64
+/// at a time: a mask of those that move (one comparison a leaf, no conversion), and when a
+/// quarter or more of the 64 stay, the runs of moving leaves found in the mask are each moved
+/// by a loop without a branch; otherwise all 64 by the loop of [`dense_all`]. (A branch a leaf in that loop has the compiler vectorise it across leaves
 /// with gathers and scatters, in f32 1.7 times slower; and the loop over runs is slower than
 /// the plain one when there is little to skip.)
 #[inline(always)]
@@ -164,7 +164,9 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
     rate: f64,
 ) {
     let n = h.len().min(phi.len()).min(a.len());
-    if !skip_zero {
+    // A count first (the compiler vectorises it): in f64 there is almost never a zero to skip.
+    let zero = |h: &&f64| T::is_zero_coefficient(rate * **h);
+    if !skip_zero || 4 * h[..n].iter().filter(zero).count() < n {
         dense_all(phi, a, h, phi_star, a_star, rate);
         return;
     }
