@@ -232,14 +232,19 @@ pub(crate) fn mat_vec<T: Value, const IN: usize, const OUT: usize>(
     if IN == 0 {
         return SVector::from(y);
     }
+    // Loops of constant length over the column-major values, which the compiler unrolls and
+    // vectorises whole (the iterator chain it was written as before kept a loop a column).
     let a = a.as_slice();
-    for (yi, ai) in y.iter_mut().zip(a) {
-        *yi = ai.to_f64() * v[0];
+    #[allow(clippy::needless_range_loop)]
+    for i in 0..OUT {
+        y[i] = a[i].to_f64() * v[0];
     }
-    for (column, &vj) in a.chunks_exact(OUT).zip(v.iter()).skip(1) {
-        for (yi, aij) in y.iter_mut().zip(column) {
+    for j in 1..IN {
+        let vj = v[j];
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..OUT {
             // nalgebra adds `A_j v_j + y`; addition commutes exactly.
-            *yi += aij.to_f64() * vj;
+            y[i] += a[j * OUT + i].to_f64() * vj;
         }
     }
     SVector::from(y)
