@@ -215,6 +215,18 @@ fn nearest4_with(code: Code, weights: &[f64], x: &[f64; 4]) -> Option<(usize, f6
     None
 }
 
+/// The wide searches' last units, from unit `first` on, one by one: `best` (the nearest so
+/// far) or a later unit strictly nearer, as in the scalar search.
+fn rest_nearest(weights: &[f64], x: &[f64; 4], first: usize, mut best: (usize, f64)) -> (usize, f64) {
+    for (unit, u) in weights.chunks_exact(4).enumerate().skip(first) {
+        let d = crate::winner::distance2(x, u);
+        if d < best.1 {
+            best = (unit, d);
+        }
+    }
+    best
+}
+
 /// As `nearest4_avx512`, four units a round: their squared differences from `x` (a vector a
 /// unit) transposed into four vectors of one component of four units and summed
 /// `((s0 + s1) + s2) + s3`, the scalar search's sums; each lane keeps its first strict minimum
@@ -272,13 +284,7 @@ fn nearest4_avx2(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
             best = (i, d);
         }
     }
-    for (unit, u) in weights.chunks_exact(4).enumerate().skip(4 * rounds) {
-        let d = crate::winner::distance2(x, u);
-        if d < best.1 {
-            best = (unit, d);
-        }
-    }
-    best
+    rest_nearest(weights, x, 4 * rounds, best)
 }
 
 /// The nearest of the units of 4 weights, eight units a round: their squared differences from
@@ -332,19 +338,13 @@ fn nearest4_avx512(weights: &[f64], x: &[f64; 4]) -> (usize, f64) {
     // A lane's distance is never a NaN (one never wins); all infinite: the first unit stands,
     // as in the scalar search.
     let least = _mm512_reduce_min_pd(best_d);
-    let mut best = if least == f64::INFINITY {
+    let best = if least == f64::INFINITY {
         (0, f64::INFINITY)
     } else {
         let at = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(best_d, _mm512_set1_pd(least));
         (_mm512_mask_reduce_min_epu64(at, best_i) as usize, least)
     };
-    for (unit, u) in weights.chunks_exact(4).enumerate().skip(8 * rounds) {
-        let d = crate::winner::distance2(x, u);
-        if d < best.1 {
-            best = (unit, d);
-        }
-    }
-    best
+    rest_nearest(weights, x, 8 * rounds, best)
 }
 
 #[cfg(test)]
