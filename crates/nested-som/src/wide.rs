@@ -71,12 +71,46 @@ fn blend_body<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate
     }
 }
 
-/// `out[p * n + j] = flush(parents[p] * f[j])`, `n = f.len()`.
+/// `out[p * n + j] = flush(parents[p] * f[j])`, `n = f.len()`: for `n` up to 16 (every
+/// sub-lattice of up to 4 x 4 units) by a loop of that constant length, which the compiler
+/// unrolls and vectorises whole (about 16 instructions a parent with chapter 12's nine factors,
+/// against about 34 for the loop of run-time length).
 #[inline(always)]
 fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    for (out, &h) in out.chunks_exact_mut(f.len()).zip(parents) {
-        for (o, &fl) in out.iter_mut().zip(f) {
-            *o = flush(h * fl);
+    /// The body for `N` factors.
+    #[inline(always)]
+    fn fixed<const N: usize>(out: &mut [f64], parents: &[f64], f: &[f64]) {
+        let f: &[f64; N] = f.try_into().expect("N factors");
+        for (out, &h) in out.chunks_exact_mut(N).zip(parents) {
+            for (o, &fl) in out.iter_mut().zip(f) {
+                *o = flush(h * fl);
+            }
+        }
+    }
+    match f.len() {
+        0 => {}
+        1 => fixed::<1>(out, parents, f),
+        2 => fixed::<2>(out, parents, f),
+        3 => fixed::<3>(out, parents, f),
+        4 => fixed::<4>(out, parents, f),
+        5 => fixed::<5>(out, parents, f),
+        6 => fixed::<6>(out, parents, f),
+        7 => fixed::<7>(out, parents, f),
+        8 => fixed::<8>(out, parents, f),
+        9 => fixed::<9>(out, parents, f),
+        10 => fixed::<10>(out, parents, f),
+        11 => fixed::<11>(out, parents, f),
+        12 => fixed::<12>(out, parents, f),
+        13 => fixed::<13>(out, parents, f),
+        14 => fixed::<14>(out, parents, f),
+        15 => fixed::<15>(out, parents, f),
+        16 => fixed::<16>(out, parents, f),
+        n => {
+            for (out, &h) in out.chunks_exact_mut(n).zip(parents) {
+                for (o, &fl) in out.iter_mut().zip(f) {
+                    *o = flush(h * fl);
+                }
+            }
         }
     }
 }

@@ -41,8 +41,19 @@ fn the_wide_loops_give_the_portable_bits() {
         for &code in &codes {
             assert_eq!(bits(&run(code)), bits(&portable), "blend of {units} units, {code:?}");
         }
-        for n in [1, 4, 9, 10] {
-            let (parents, f) = (values(units, 7), values(n, 11));
+        for n in [1, 4, 9, 10, 16, 17] {
+            // Products that are subnormal (flushed), at the smallest normal number (kept), not
+            // a number, infinite and signed zeros, among ordinary ones.
+            let special = [1e-160, -3e-200, f64::MIN_POSITIVE, f64::NAN, f64::INFINITY, -0.0, 0.0];
+            let mut parents = values(units, 7);
+            for (p, &v) in parents.iter_mut().step_by(2).zip(special.iter().cycle()) {
+                *p = v;
+            }
+            let mut f = values(n, 11);
+            f[0] = 2e-150;
+            if n > 4 {
+                f[4] = 1.0;
+            }
             let run = |wide: bool| {
                 let mut out = vec![0.0; units * n];
                 outer_with(wide, &mut out, &parents, &f);
@@ -50,7 +61,16 @@ fn the_wide_loops_give_the_portable_bits() {
             };
             let portable = run(false);
             assert_eq!(bits(&run(has)), bits(&portable), "outer product of {units} x {n}");
-            assert!(portable.iter().all(|&v| v == 0.0 || v.abs() >= f64::MIN_POSITIVE), "subnormals flushed");
+            // The definition, product by product.
+            let plain: Vec<f64> =
+                parents.iter().flat_map(|&p| f.iter().map(move |&fl| flush(p * fl))).collect();
+            assert_eq!(bits(&portable), bits(&plain), "outer product of {units} x {n}, by definition");
+            assert!(portable.iter().all(|&v| !v.is_subnormal()), "subnormals flushed");
+            if units >= 7 && n > 4 {
+                // The smallest normal number kept (parent 4 times 1), and a NaN (parent 6).
+                assert_eq!(portable[4 * n + 4], f64::MIN_POSITIVE);
+                assert!(portable[6 * n + 1].is_nan());
+            }
         }
     }
 }
