@@ -61,14 +61,8 @@ pub(crate) enum Begin {
     State(Box<experiment::LearnerState>),
 }
 
-/// `cargo xtask resume DIR`: continue a run from its checkpoint.
-#[derive(Debug, clap::Args)]
-pub struct Resume {
-    /// The results folder holding `checkpoint.json`.
-    dir: PathBuf,
-    #[command(flatten)]
-    common: Common,
-}
+mod resume;
+pub use resume::Resume;
 
 /// Options shared by `run` and `resume`.
 #[derive(Debug, clap::Args)]
@@ -76,6 +70,11 @@ struct Common {
     /// Write no figures.
     #[arg(long)]
     no_figures: bool,
+    /// The figures also rasterised to PNG besides their SVG: `all` (the default), `none`, or
+    /// names separated by commas (fig12_5, fig12_6, fig12_7, fig12_9, fig12_10, adaptation);
+    /// rasterising is most of the figures' time
+    #[arg(long, value_name = "FIGURES", conflicts_with = "no_figures", value_parser = crate::figures::Png::parse)]
+    png: Option<crate::figures::Png>,
     /// Threads for the run: training on one, the tests (and the special-end agreement) beside
     /// it on the others (default: the cores, at most 8); results are the same for any number.
     #[arg(long)]
@@ -159,29 +158,6 @@ impl Run {
     }
 }
 
-impl Resume {
-    pub fn run(&self) -> Result<(), Failure> {
-        let path = self.dir.join(CHECKPOINT_FILE);
-        // A run that finished has nothing to resume: said, and not an error.
-        if !path.exists() && self.dir.join("summary.json").is_file() {
-            println!(
-                "{}: the run is finished (summary.json, no checkpoint): nothing to resume",
-                self.dir.display()
-            );
-            return Ok(());
-        }
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-        let checkpoint: Checkpoint = serde_json::from_str(&text)
-            .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
-        let checked = checkpoint.check().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-        let experiment = checked.experiment().clone();
-        let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
-        let budget = checked.checkpoint().options.map_or(experiment::limits::MAX_SECONDS, |o| o.time_budget);
-        self.common.execute(claim, &self.dir, &experiment, Begin::Resume(Box::new(checked)), budget)
-    }
-}
-
 /// Threads a run uses unless told: the cores, at most 8 (a test of chapter 12 is four chunks of
 /// 250 trials, and training keeps one thread busy).
 fn default_threads() -> usize {
@@ -189,7 +165,7 @@ fn default_threads() -> usize {
 }
 
 impl Common {
-    fn options(&self, resumed: Option<StoredOptions>) -> Result<RunOptions, Failure> {
+    fn options(&self, resumed: Option<&StoredOptions>) -> Result<RunOptions, Failure> {
         let threads = self.threads.or(resumed.map(|o| o.threads)).unwrap_or_else(default_threads);
         if threads == 0 {
             return Err(Failure::Input("--threads: must be at least 1".into()));
@@ -214,11 +190,17 @@ impl Common {
         let config = experiment.config();
         // A resumed run goes on with the options it was started with, unless given again.
         let resumed = match &from {
-            Begin::Resume(c) => c.checkpoint().options,
+            Begin::Resume(c) => c.checkpoint().options.clone(),
             _ => None,
         };
+        let resumed = resumed.as_ref();
         let options = self.options(resumed)?;
         let no_figures = self.no_figures || resumed.is_some_and(|o| o.no_figures);
+        let png = match &self.png {
+            Some(png) => png.clone(),
+            None => crate::figures::Png::from_names(resumed.and_then(|o| o.png.as_deref()))
+                .map_err(|e| Failure::Input(format!("checkpoint: options.png: {e}")))?,
+        };
         // The wall time of the parts before this one (a resumed run), carried by checkpoints.
         let earlier = resumed.map_or(0.0, |o| o.elapsed_s);
         let start = Instant::now();
@@ -226,6 +208,7 @@ impl Common {
             threads: options.threads,
             checkpoint_every: options.checkpoint_every,
             no_figures,
+            png: png.names(),
             time_budget,
             elapsed_s: earlier + start.elapsed().as_secs_f64(),
         };
@@ -317,7 +300,14 @@ impl Common {
                 let (written, drawn) = std::thread::scope(|s| {
                     let written = s.spawn(results);
                     let drawn = if !no_figures && !late_signal {
-                        crate::figures::write_all(out, experiment, &report, &mut progress, options.threads)
+                        crate::figures::write_all(
+                            out,
+                            experiment,
+                            &report,
+                            &png,
+                            &mut progress,
+                            options.threads,
+                        )
                     } else {
                         Ok(())
                     };

@@ -17,13 +17,18 @@ use crate::progress::Progress;
 use crate::svg::{Panel, Svg, decades, to_png};
 
 mod adaptation;
+mod png;
 mod strobe;
 
-/// Writes every figure the run supports into `out`, the PNGs rasterised on `threads` threads.
+pub use png::Png;
+
+/// Writes every figure the run supports into `out` as SVG, and those `png` asks for as PNG,
+/// rasterised on `threads` threads.
 pub fn write_all(
     out: &Path,
     experiment: &Experiment,
     report: &RunReport,
+    png: &Png,
     progress: &mut Progress,
     threads: usize,
 ) -> Result<(), Failure> {
@@ -55,6 +60,8 @@ pub fn write_all(
     let svg_files: Vec<(&Path, &[u8])> =
         svg_paths.iter().zip(&figures).map(|(p, (_, svg))| (p.as_path(), svg.as_bytes())).collect();
     write_atomic_all(&svg_files)?;
+    // Only what is asked for is rasterised (most of the figures' time).
+    figures.retain(|(name, _)| png.wants(name));
     let pngs = rasterise(&figures, threads)?;
     let png_paths: Vec<PathBuf> = figures.iter().map(|(name, _)| out.join(format!("{name}.png"))).collect();
     let png_files: Vec<(&Path, &[u8])> =

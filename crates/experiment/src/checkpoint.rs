@@ -27,7 +27,7 @@ pub fn fnv1a(bytes: &[u8]) -> String {
 
 /// The options a run was started with, kept in its checkpoints so that a resumed run goes on
 /// with them.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StoredOptions {
     /// Threads for the tests.
@@ -36,6 +36,11 @@ pub struct StoredOptions {
     pub checkpoint_every: Option<usize>,
     /// Whether the figures are left out.
     pub no_figures: bool,
+    /// The figures also rasterised to PNG, by name, if not all of them (`--png`; every figure
+    /// is written as SVG). Left out of the text when all are, as in checkpoints made before
+    /// there was a choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub png: Option<Vec<String>>,
     /// The time budget the run was checked within, in estimated seconds.
     pub time_budget: f64,
     /// Seconds of wall time the run had taken when the checkpoint was written (all its parts),
@@ -196,8 +201,8 @@ impl Checkpoint {
             ));
         }
         // The run was checked within its own budget (kept in the sealed options).
-        let budget = self.options.map_or_else(crate::limits::Budget::default, |o| crate::limits::Budget {
-            seconds: o.time_budget,
+        let budget = self.options.as_ref().map_or_else(crate::limits::Budget::default, |o| {
+            crate::limits::Budget { seconds: o.time_budget }
         });
         let experiment = self.config.clone().check_within(budget).map_err(|e| e.under("config"))?;
         Ok(CheckedCheckpoint { experiment, checkpoint: self })

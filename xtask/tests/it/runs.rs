@@ -270,3 +270,57 @@ fn a_sweep_run_whole_equals_its_shards_merged() {
     assert!(stderr(&o).contains("network.cutof: no field \"cutof\""), "{}", stderr(&o));
     assert!(!Path::new(&tmp.path("bad")).exists());
 }
+
+#[test]
+fn only_the_figures_asked_for_are_rasterised() {
+    let tmp = TempDir::new("png");
+    let (all, some, none, bad, parts) =
+        (tmp.path("all"), tmp.path("some"), tmp.path("none"), tmp.path("bad"), tmp.path("parts"));
+    let run = |out: &str, extra: &[&str]| {
+        let args = [&["run", "configs/chapter12.ron", "--steps", "200", "--out", out][..], extra].concat();
+        xtask(&args)
+    };
+    let files = |dir: &str, ext: &str| {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(ext))
+            .collect();
+        names.sort();
+        names
+    };
+    for (out, extra) in [
+        (&all, &[][..]),
+        (&some, &["--png", "fig12_7, fig12_5,fig12_7"][..]),
+        (&none, &["--png", "none"][..]),
+    ] {
+        let o = run(out, extra);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        assert_eq!(files(out, ".svg"), ["fig12_5.svg", "fig12_6.svg", "fig12_7.svg"], "{extra:?}: every SVG");
+        assert!(Path::new(out).join("report.html").is_file(), "{extra:?}: the report");
+    }
+    assert_eq!(files(&all, ".png"), ["fig12_5.png", "fig12_6.png", "fig12_7.png"]);
+    assert_eq!(files(&some, ".png"), ["fig12_5.png", "fig12_7.png"]);
+    assert!(files(&none, ".png").is_empty());
+    for f in ["fig12_5.png", "fig12_7.png", "fig12_7.svg", "metrics.csv"] {
+        let read = |dir: &str| std::fs::read(Path::new(dir).join(f)).unwrap();
+        assert_eq!(read(&all), read(&some), "{f} whatever else is rasterised");
+    }
+    // A name that is no figure's: the figures listed, exit 2, nothing written.
+    let o = run(&bad, &["--png", "fig12_5,fig12_8"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`fig12_8` is not a figure: the figures are fig12_5, fig12_6"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(&bad).exists(), "nothing written");
+    let o = run(&bad, &["--png", "none", "--no-figures"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A resumed run keeps the choice, unless given another.
+    let o = run(&parts, &["--png", "fig12_6", "--stop-at-step", "120"]);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let o = xtask(&["resume", &parts]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(files(&parts, ".png"), ["fig12_6.png"]);
+}
