@@ -77,15 +77,19 @@ fn blend_body<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate
 /// against about 34 for the loop of run-time length).
 #[inline(always)]
 fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    /// The body for `N` factors.
+    /// The products, `n` a parent.
     #[inline(always)]
-    fn fixed<const N: usize>(out: &mut [f64], parents: &[f64], f: &[f64]) {
-        let f: &[f64; N] = f.try_into().expect("N factors");
-        for (out, &h) in out.chunks_exact_mut(N).zip(parents) {
-            for (o, &fl) in out.iter_mut().zip(f) {
+    fn rows(out: &mut [f64], parents: &[f64], f: &[f64], n: usize) {
+        for (out, &h) in out.chunks_exact_mut(n).zip(parents) {
+            for (o, &fl) in out.iter_mut().zip(&f[..n]) {
                 *o = flush(h * fl);
             }
         }
+    }
+    /// The products with `N` factors, a constant once inlined.
+    #[inline(always)]
+    fn fixed<const N: usize>(out: &mut [f64], parents: &[f64], f: &[f64]) {
+        rows(out, parents, f, N);
     }
     match f.len() {
         0 => {}
@@ -105,13 +109,7 @@ fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
         14 => fixed::<14>(out, parents, f),
         15 => fixed::<15>(out, parents, f),
         16 => fixed::<16>(out, parents, f),
-        n => {
-            for (out, &h) in out.chunks_exact_mut(n).zip(parents) {
-                for (o, &fl) in out.iter_mut().zip(f) {
-                    *o = flush(h * fl);
-                }
-            }
-        }
+        n => rows(out, parents, f, n),
     }
 }
 
