@@ -16,6 +16,9 @@ pub struct Lattice {
     coords: Vec<f64>,
     /// The same coordinates as integers, for table look-ups.
     int_coords: Vec<u32>,
+    /// Where each axis' table starts in the scratch of [`Lattice::axis_tables`]: after the
+    /// longest side's Gaussians and the tables of the axes before.
+    table_starts: Vec<usize>,
 }
 
 impl Lattice {
@@ -38,7 +41,12 @@ impl Lattice {
             }
         }
         let int_coords = coords.iter().map(|&c| c as u32).collect();
-        Self { shape: shape.to_vec(), coords, int_coords }
+        let longest = shape.iter().copied().max().unwrap_or(1);
+        let table_starts = shape
+            .iter()
+            .scan(longest, |start, &side| Some(std::mem::replace(start, *start + side)))
+            .collect();
+        Self { shape: shape.to_vec(), coords, int_coords, table_starts }
     }
 
     /// Size of the scratch tables of [`Lattice::gaussian_into`]: the longest side (the
@@ -115,49 +123,28 @@ impl Lattice {
 
     /// The per-axis part of `tables` (see [`Lattice::axis_tables`]), one slice per axis.
     fn axis_table<'t>(&self, tables: &'t [f64], axis: usize) -> &'t [f64] {
-        let longest = self.shape.iter().copied().max().unwrap_or(1);
-        let start = longest + self.shape[..axis].iter().sum::<usize>();
+        let start = self.table_starts[axis];
         &tables[start..start + self.shape[axis]]
     }
 
     /// Fills `out[j]` with the Gaussian of every unit from the tables of
-    /// [`Lattice::axis_tables`].
+    /// [`Lattice::axis_tables`]: the first axis' table, then its outer product with each further
+    /// axis' in place, flushed at each axis (`flush(flush(t0 t1) t2)` for three axes). The
+    /// factors are at most 1, so a product once below the smallest normal number stays below
+    /// it: flushing at each axis gives the products flushed once at the end.
     pub(crate) fn products_into(&self, tables: &[f64], out: &mut [f64]) {
-        let dim = self.shape.len();
-        match dim {
-            1 => out.copy_from_slice(self.axis_table(tables, 0)),
-            2 => {
-                let (t0, t1) = (self.axis_table(tables, 0), self.axis_table(tables, 1));
-                for (chunk, &a) in out.chunks_exact_mut(self.shape[1]).zip(t0) {
-                    for (o, t) in chunk.iter_mut().zip(t1) {
-                        *o = flush(a * t);
-                    }
-                }
-            }
-            3 => {
-                let (t0, t1, t2) =
-                    (self.axis_table(tables, 0), self.axis_table(tables, 1), self.axis_table(tables, 2));
-                let mut chunks = out.chunks_exact_mut(self.shape[2]);
-                for &a0 in t0 {
-                    for &a1 in t1 {
-                        let a = flush(a0 * a1);
-                        if let Some(chunk) = chunks.next() {
-                            for (o, t) in chunk.iter_mut().zip(t2) {
-                                *o = flush(a * t);
-                            }
-                        }
-                    }
-                }
-            }
-            _ => {
-                for (j, o) in out.iter_mut().enumerate() {
-                    let mut p = 1.0;
-                    for axis in 0..dim {
-                        p *= self.axis_table(tables, axis)[self.int_coords[j * dim + axis] as usize];
-                    }
-                    *o = flush(p);
-                }
-            }
+        let first = self.axis_table(tables, 0);
+        if self.shape.len() == 1 {
+            out.copy_from_slice(first);
+            return;
+        }
+        let second = self.axis_table(tables, 1);
+        crate::wide::outer(out, first, second);
+        let mut done = first.len() * second.len();
+        for axis in 2..self.shape.len() {
+            let t = self.axis_table(tables, axis);
+            crate::wide::expand(out, done, t);
+            done *= t.len();
         }
     }
 
@@ -202,6 +189,49 @@ impl Lattice {
                 weights.push(q);
             } else {
                 self.push_axis(tables, axis + 1, q, i, cutoff, base, nodes, weights);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Gaussian of every unit by its definition: the product of its axes' factors in axis
+    /// order, flushed once at the end.
+    fn by_definition(lattice: &Lattice, tables: &[f64]) -> Vec<f64> {
+        let dim = lattice.shape.len();
+        (0..lattice.size())
+            .map(|j| {
+                let p = (0..dim).fold(1.0, |p, axis| {
+                    p * lattice.axis_table(tables, axis)[lattice.int_coords[j * dim + axis] as usize]
+                });
+                flush(p)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_products_along_the_axes_are_the_units_gaussians() {
+        let shapes: [&[usize]; 7] =
+            [&[5], &[3, 3], &[4, 7, 2], &[2, 3, 2, 2], &[3, 1, 2, 2, 2], &[17, 2], &[1]];
+        // Widths that keep every product, flush the far ones (their product passes below the
+        // smallest normal number on the way), flush all but the winner, and keep all at 1.
+        let widths = [1.3, 0.07, 0.0, f64::INFINITY];
+        for shape in shapes {
+            let lattice = Lattice::new(shape);
+            let mut tables = vec![0.0; lattice.table_len()];
+            for winner in [0, lattice.size() / 2, lattice.size() - 1] {
+                for width in widths {
+                    lattice.axis_tables(winner, width, &mut tables);
+                    let mut out = vec![f64::NAN; lattice.size()];
+                    lattice.products_into(&tables, &mut out);
+                    let expected = by_definition(&lattice, &tables);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&out), bits(&expected), "{shape:?}, winner {winner}, width {width}");
+                    assert_eq!(out[winner], 1.0, "{shape:?}: the winner's own weight");
+                }
             }
         }
     }

@@ -1,10 +1,11 @@
 //! The exact update's two dense loops over every node, the weights' move `w += rate h (x - w)`
 //! and the neighbourhood products of a level (the outer product of its parents' products and
-//! its own factors), and the search for the unit nearest a 4-D input, compiled for the default
-//! target and, on x86-64, with AVX2 (the weights' move one unit of a 4-D input a vector, the
-//! search four units a round) and AVX-512F (two units a vector, eight a round), the one used
-//! chosen at run time (`VISUOMOTOR_KERNEL=portable` or `avx2` asks for that one, as for the
-//! output update of `local-linear-map`).
+//! its own factors, and a lattice's products along its axes), and the search for the unit
+//! nearest a 4-D input, compiled for the default target and, on x86-64, with AVX2 (the
+//! weights' move one unit of a 4-D input a vector, four units a round; the search four units a
+//! round) and AVX-512F (two units a vector, eight a round), the one used chosen at run time
+//! (`VISUOMOTOR_KERNEL=portable` or `avx2` asks for that one, as for the output update of
+//! `local-linear-map`).
 //!
 //! Every code computes every value with the same rounded operations in the same order (no
 //! fused multiply-add, which Rust does not form by itself) and the search makes the scalar
@@ -12,12 +13,17 @@
 //!
 //! Why this file allows `unsafe`: calling a function compiled for a CPU feature the caller was
 //! not compiled with is `unsafe` in Rust; each call here follows the run-time check that the
-//! CPU has it.
+//! CPU has it. The vector loads and stores of the wide loops take pointers, each within the
+//! slice it reads or writes (said at each).
 #![allow(unsafe_code)]
 
 use std::sync::OnceLock;
 
-use crate::lattice::flush;
+mod products;
+
+pub(crate) use products::{expand, outer};
+#[cfg(test)]
+use products::{expand_with, outer_with};
 
 /// The code the loops run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,71 +77,43 @@ fn blend_body<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate
     }
 }
 
-/// `out[p * n + j] = flush(parents[p] * f[j])`, `n = f.len()`: for `n` up to 16 (every
-/// sub-lattice of up to 4 x 4 units) by a loop of that constant length, which the compiler
-/// unrolls and vectorises whole (about 16 instructions a parent with chapter 12's nine factors,
-/// against about 34 for the loop of run-time length).
-#[inline(always)]
-fn outer_body(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    /// The products, `n` a parent.
-    #[inline(always)]
-    fn rows(out: &mut [f64], parents: &[f64], f: &[f64], n: usize) {
-        for (out, &h) in out.chunks_exact_mut(n).zip(parents) {
-            for (o, &fl) in out.iter_mut().zip(&f[..n]) {
-                *o = flush(h * fl);
-            }
-        }
-    }
-    /// The products with `N` factors, a constant once inlined.
-    #[inline(always)]
-    fn fixed<const N: usize>(out: &mut [f64], parents: &[f64], f: &[f64]) {
-        rows(out, parents, f, N);
-    }
-    match f.len() {
-        0 => {}
-        1 => fixed::<1>(out, parents, f),
-        2 => fixed::<2>(out, parents, f),
-        3 => fixed::<3>(out, parents, f),
-        4 => fixed::<4>(out, parents, f),
-        5 => fixed::<5>(out, parents, f),
-        6 => fixed::<6>(out, parents, f),
-        7 => fixed::<7>(out, parents, f),
-        8 => fixed::<8>(out, parents, f),
-        9 => fixed::<9>(out, parents, f),
-        10 => fixed::<10>(out, parents, f),
-        11 => fixed::<11>(out, parents, f),
-        12 => fixed::<12>(out, parents, f),
-        13 => fixed::<13>(out, parents, f),
-        14 => fixed::<14>(out, parents, f),
-        15 => fixed::<15>(out, parents, f),
-        16 => fixed::<16>(out, parents, f),
-        n => rows(out, parents, f, n),
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn blend_avx2<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
-    if L == 4 {
-        // One unit a vector (the compiler, left to itself, moves four units at a time through
-        // a transpose that costs more than it saves).
-        use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
-        };
-        // SAFETY: `x` holds 4 values.
-        let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
-        for (w, &h) in weights.chunks_exact_mut(4).zip(h) {
-            // The same three roundings per weight as `blend_body`, after the same `rate * h`.
-            let c = _mm256_set1_pd(rate * h);
-            // SAFETY: `w` holds 4 values.
-            unsafe {
-                let v = _mm256_loadu_pd(w.as_ptr());
-                _mm256_storeu_pd(w.as_mut_ptr(), _mm256_add_pd(v, _mm256_mul_pd(c, _mm256_sub_pd(xv, v))));
-            }
-        }
-    } else {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute4x64_pd, _mm256_set1_pd,
+        _mm256_storeu_pd, _mm256_sub_pd,
+    };
+    if L != 4 {
         blend_body(weights, x, h, rate);
+        return;
     }
+    // One unit a vector, four units a round: `rate h` of four units in one product (each the
+    // same rounded product as `rate * h`), then spread over the lanes unit by unit (the
+    // compiler, left to itself, moves four units at a time through a transpose that costs
+    // more than it saves).
+    let units = h.len().min(weights.len() / 4);
+    let rounds = units / 4;
+    // SAFETY: `x` holds 4 values.
+    let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+    let r = _mm256_set1_pd(rate);
+    let (w, h4) = (weights.as_mut_ptr(), h.as_ptr());
+    for k in 0..rounds {
+        // SAFETY: units 4k..4k + 4 have their factors in `h` and their weights in `weights`.
+        unsafe {
+            let c = _mm256_mul_pd(r, _mm256_loadu_pd(h4.add(4 * k)));
+            // The same three roundings per weight as `blend_body`.
+            let step = |at: *mut f64, c| {
+                let v = _mm256_loadu_pd(at);
+                _mm256_storeu_pd(at, _mm256_add_pd(v, _mm256_mul_pd(c, _mm256_sub_pd(xv, v))));
+            };
+            step(w.add(16 * k), _mm256_permute4x64_pd::<0x00>(c));
+            step(w.add(16 * k + 4), _mm256_permute4x64_pd::<0x55>(c));
+            step(w.add(16 * k + 8), _mm256_permute4x64_pd::<0xaa>(c));
+            step(w.add(16 * k + 12), _mm256_permute4x64_pd::<0xff>(c));
+        }
+    }
+    blend_body(&mut weights[16 * rounds..], x, &h[4 * rounds..units], rate);
 }
 
 /// As `blend_avx2`, two units of 4 weights a vector, four units a round: `rate h` of four
@@ -175,12 +153,6 @@ fn blend_avx512<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], ra
     blend_body(&mut weights[16 * rounds..], x, &h[4 * rounds..units], rate);
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn outer_avx2(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    outer_body(out, parents, f);
-}
-
 /// The dense weight update of a level of `L`-D inputs: unit `i` moves by `rate h[i]`.
 pub(crate) fn blend_dense<const L: usize>(weights: &mut [f64], x: &[f64; L], h: &[f64], rate: f64) {
     blend_with(code(), weights, x, h, rate);
@@ -197,23 +169,6 @@ fn blend_with<const L: usize>(code: Code, weights: &mut [f64], x: &[f64; L], h: 
     }
     let _ = code;
     blend_body(weights, x, h, rate);
-}
-
-/// A level's neighbourhood products from its parents' and its own factors `f`: `out` has
-/// `parents.len() * f.len()` values, parent by parent.
-pub(crate) fn outer(out: &mut [f64], parents: &[f64], f: &[f64]) {
-    outer_with(code() != Code::Portable, out, parents, f);
-}
-
-fn outer_with(wide: bool, out: &mut [f64], parents: &[f64], f: &[f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if wide {
-        // SAFETY: as in `blend_with`.
-        unsafe { outer_avx2(out, parents, f) };
-        return;
-    }
-    let _ = wide;
-    outer_body(out, parents, f);
 }
 
 /// The unit among `weights` (units of 4 values) nearest to `x`, and its squared distance, if

@@ -1,6 +1,7 @@
 //! Tests of the wide loops: every code the CPU has against the portable loops, bit for bit.
 
 use super::*;
+use crate::lattice::flush;
 
 /// Values of many magnitudes and both signs, from a fixed generator.
 fn values(n: usize, seed: u64) -> Vec<f64> {
@@ -66,6 +67,17 @@ fn the_wide_loops_give_the_portable_bits() {
                 parents.iter().flat_map(|&p| f.iter().map(move |&fl| flush(p * fl))).collect();
             assert_eq!(bits(&portable), bits(&plain), "outer product of {units} x {n}, by definition");
             assert!(portable.iter().all(|&v| !v.is_subnormal()), "subnormals flushed");
+            // In place, from the parents at the front: the same products, in every code.
+            for wide in [false, has] {
+                let mut in_place = parents.clone();
+                in_place.resize(units * n, -7.0);
+                expand_with(wide, &mut in_place, units, &f);
+                assert_eq!(
+                    bits(&in_place[..units * n]),
+                    bits(&portable),
+                    "{units} x {n} in place, wide {wide}"
+                );
+            }
             if units >= 7 && n > 4 {
                 // The smallest normal number kept (parent 4 times 1), and a NaN (parent 6).
                 assert_eq!(portable[4 * n + 4], f64::MIN_POSITIVE);
