@@ -49,7 +49,7 @@ impl Lattice {
         Self { shape: shape.to_vec(), coords, int_coords, table_starts }
     }
 
-    /// Size of the scratch tables of [`Lattice::gaussian_into`]: the longest side (the
+    /// Size of the scratch tables of [`Lattice::axis_tables`]: the longest side (the
     /// Gaussian of each lattice distance) plus the sum of the sides (one table per axis).
     pub(crate) fn table_len(&self) -> usize {
         self.shape.iter().copied().max().unwrap_or(0) + self.shape.iter().sum::<usize>()
@@ -128,10 +128,10 @@ impl Lattice {
     }
 
     /// Fills `out[j]` with the Gaussian of every unit from the tables of
-    /// [`Lattice::axis_tables`]: the first axis' table, then its outer product with each further
-    /// axis' in place, flushed at each axis (`flush(flush(t0 t1) t2)` for three axes). The
-    /// factors are at most 1, so a product once below the smallest normal number stays below
-    /// it: flushing at each axis gives the products flushed once at the end.
+    /// [`Lattice::axis_tables`]: the outer product of the first two axes' tables, then its
+    /// product with each further axis' in place, flushed at each axis (`flush(flush(t0 t1) t2)`
+    /// for three axes). The factors are at most 1, so a product once below the smallest normal
+    /// number stays below it: flushing at each axis gives the products flushed once at the end.
     pub(crate) fn products_into(&self, tables: &[f64], out: &mut [f64]) {
         let first = self.axis_table(tables, 0);
         if self.shape.len() == 1 {
