@@ -168,3 +168,49 @@ fn the_crate_graph_points_one_way_and_every_dependency_is_used() {
     let doc = std::fs::read_to_string(root.join("docs/ARCHITECTURE.md")).unwrap();
     assert!(doc.contains(&drawn), "docs/ARCHITECTURE.md should show the crate graph:\n{drawn}");
 }
+
+/// Every folder a build makes is ignored by git, at any depth: the workspace's, the crates'
+/// outside it, and one that a crate added tomorrow would make; nothing the tests or the Python
+/// build leave behind can be committed. Checked with git itself, on paths that need not exist.
+#[test]
+fn no_build_output_can_be_committed() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    if !root.join(".git").exists() {
+        eprintln!("not a git checkout: nothing to check");
+        return;
+    }
+    let built = [
+        "target/release/xtask",
+        "standalone/reacher/target/release/reacher",
+        "python/target/release/libvisuomotor.so",
+        "fuzz/target/x86_64-unknown-linux-gnu/release/config",
+        "crates/a-new-crate/target/debug/build/out",
+        "xtask/target/debug/x",
+        "python/visuomotor/__pycache__/__init__.cpython-311.pyc",
+        "python/visuomotor/_visuomotor.abi3.so",
+        "python/tests/.pytest_cache/v/cache/nodeids",
+        "results/chapter12-seed1/metrics.csv",
+    ];
+    let out = std::process::Command::new("git")
+        .arg("-C")
+        .arg(&root)
+        .args(["check-ignore", "--no-index", "--"])
+        .args(built)
+        .output()
+        .expect("git runs");
+    let ignored = String::from_utf8_lossy(&out.stdout);
+    let ignored: Vec<&str> = ignored.lines().collect();
+    for path in built {
+        assert!(ignored.contains(&path), "{path} is not ignored by .gitignore: a build could commit it");
+    }
+    // And what is the project's own is not ignored.
+    let kept = ["crates/nested-som/src/lib.rs", "configs/chapter12.ron", "docs/arm.urdf"];
+    let out = std::process::Command::new("git")
+        .arg("-C")
+        .arg(&root)
+        .args(["check-ignore", "--no-index", "--"])
+        .args(kept)
+        .output()
+        .expect("git runs");
+    assert!(out.stdout.is_empty(), "ignored: {}", String::from_utf8_lossy(&out.stdout));
+}

@@ -94,14 +94,90 @@ pub enum ClaimMode {
 }
 
 /// A results folder held by this run: created atomically (or, with `--force`, emptied) and
-/// locked by a file created atomically, so that of two runs into one folder one wins and the
-/// other is refused. Dropped, it releases the lock, and removes a folder it created for a run
-/// that wrote nothing worth keeping.
+/// locked by an advisory lock on its `.lock` file, so that of two live runs into one folder one
+/// wins and the other is refused. The operating system releases the lock when its holder dies
+/// however it dies (`kill -9`, the OOM killer, a power cut): a crashed run's folder is resumed
+/// with no one cleaning up. Dropped, the claim removes the lock file and releases the lock, and
+/// removes a folder it created for a run that wrote nothing worth keeping.
 #[derive(Debug)]
 pub struct Claim {
     dir: PathBuf,
     created: bool,
     keep: bool,
+    /// The locked `.lock` file, held open for as long as the claim lives.
+    lock: Option<std::fs::File>,
+}
+
+/// Why the lock could not be taken.
+#[derive(Debug)]
+enum LockError {
+    /// A live process holds it.
+    Held,
+    /// The lock file could not be opened or locked.
+    Io(std::io::Error),
+}
+
+/// Takes the advisory lock on `dir/.lock`, creating the file if needed. The file a crashed run
+/// left behind is taken over; a live holder's is refused. A holder that ends removes the file
+/// while it still holds the lock, so a lock taken on a file just unlinked is dropped and taken
+/// again on the path's current file (otherwise two runs could each hold a lock, one on the
+/// old file and one on the new).
+fn take_lock(dir: &Path) -> Result<std::fs::File, LockError> {
+    let path = dir.join(LOCK_FILE);
+    // A few rounds at most: each round another run must have removed the file just then.
+    for _ in 0..100 {
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(LockError::Io)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => return Err(LockError::Held),
+            Err(std::fs::TryLockError::Error(e)) => return Err(LockError::Io(e)),
+        }
+        if same_file(&file, &path) {
+            // The holder's process id, for a person looking at the folder.
+            let _ = file.set_len(0);
+            let _ = writeln!(&file, "{}", std::process::id());
+            return Ok(file);
+        }
+    }
+    Err(LockError::Io(std::io::Error::other("the lock file keeps being replaced")))
+}
+
+/// Whether the open `file` is the one now at `path`.
+#[cfg(unix)]
+fn same_file(file: &std::fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt as _;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Whether the open `file` is the one now at `path` (elsewhere: a lock file is never removed
+/// while locked, see [`Claim`]'s drop).
+#[cfg(not(unix))]
+fn same_file(_file: &std::fs::File, path: &Path) -> bool {
+    path.exists()
+}
+
+/// Whether `name` is that of a temporary file of [`write_atomic_all`].
+fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && name.ends_with(".tmp")
+}
+
+/// Removes the temporary files of writers that died before renaming them into place.
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        if is_temporary(&entry.file_name().to_string_lossy()) && entry.path().is_file() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 impl Claim {
@@ -143,21 +219,18 @@ impl Claim {
                 }
             }
         }
-        let lock = dir.join(LOCK_FILE);
-        match std::fs::OpenOptions::new().write(true).create_new(true).open(&lock) {
-            Ok(mut f) => {
-                let _ = writeln!(f, "{}", std::process::id());
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                return Err(Failure::Input(format!(
-                    "{}: another run is using this folder (remove {} if none is)",
-                    dir.display(),
-                    lock.display()
-                )));
-            }
-            Err(e) => return Err(fail(e)),
-        }
-        let claim = Self { dir: dir.to_owned(), created, keep: false };
+        let lock = take_lock(dir).map_err(|e| match e {
+            LockError::Held => Failure::Input(format!(
+                "{}: another run is using this folder (a live process holds the lock on {})",
+                dir.display(),
+                dir.join(LOCK_FILE).display()
+            )),
+            LockError::Io(e) => fail(e),
+        })?;
+        // Holding the lock, any temporary file in the folder is a dead writer's (a run killed
+        // while writing): never renamed into place, it is removed.
+        remove_stale_temporaries(dir);
+        let claim = Self { dir: dir.to_owned(), created, keep: false, lock: Some(lock) };
         if mode == (ClaimMode::New { force: true }) && !created {
             claim.empty()?;
         }
@@ -189,7 +262,12 @@ impl Claim {
 
 impl Drop for Claim {
     fn drop(&mut self) {
-        let _ = std::fs::remove_file(self.dir.join(LOCK_FILE));
+        // Removed while still locked (see `take_lock`), then unlocked by closing it. Where a
+        // locked file cannot be removed, it stays, unlocked, for the next run to take.
+        if cfg!(unix) {
+            let _ = std::fs::remove_file(self.dir.join(LOCK_FILE));
+        }
+        drop(self.lock.take());
         if self.created && !self.keep {
             let _ = std::fs::remove_dir_all(&self.dir);
         }
@@ -244,6 +322,10 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
 /// Whether a run (or `analyse`, into a run's folder) writes a file of this name; the lock is
 /// left to the claim.
 fn written_by_runs(file: &str) -> bool {
+    if is_temporary(file) {
+        // A killed writer's, removed by the next claim.
+        return true;
+    }
     let (stem, ext) = file.rsplit_once('.').unwrap_or((file, ""));
     match ext {
         "csv" | "json" | "html" | "svg" | "png" | "txt" => {

@@ -257,6 +257,24 @@ impl World {
                 ));
             }
         }
+        // The farthest points of the box from the shoulder are corners, its nearest the
+        // shoulder clamped into it: a box around the shoulder holds points inside the minimum
+        // reach although all its corners are beyond it.
+        let (lo, hi, s) = (config.workspace.min, config.workspace.max, config.links.shoulder);
+        let nearest = Point3::new(s.x.clamp(lo.x, hi.x), s.y.clamp(lo.y, hi.y), s.z.clamp(lo.z, hi.z));
+        let closest = (nearest - s).norm();
+        if closest < config.links.min_reach() {
+            return Err(ConfigError::new(
+                "world.workspace",
+                format!(
+                    "point ({}, {}, {}) at distance {closest} from the shoulder is inside the arm's minimum reach {} (|upper arm - forearm|)",
+                    nearest.x,
+                    nearest.y,
+                    nearest.z,
+                    config.links.min_reach()
+                ),
+            ));
+        }
         check_cameras(config, &rig)?;
         for (field, v) in [("length", config.cylinder.length), ("radius", config.cylinder.radius)] {
             if !(v.is_finite() && v > 0.0) {

@@ -121,8 +121,10 @@ pub struct ControllerConfig<const IN: usize, const OUT: usize> {
     initial_posture: SVector<f64, OUT>,
 }
 
-/// The largest initial output, output noise or matrix entry spread accepted: initial states
-/// beyond it leave every gross move far outside any plant's range.
+/// The largest initial output, output noise, matrix entry spread or uniform initial weight
+/// accepted (in size): initial states beyond it leave every gross move far outside any plant's
+/// range, and weights beyond it (signals are of order one) overflow the winner search's squared
+/// distances.
 pub const MAX_INITIAL: f64 = 100.0;
 
 /// A learning rate must stay in `(0, 1]`: above 1 an update overshoots its target.
@@ -158,13 +160,21 @@ impl ControllerParams {
             if e.path == "input_dim" { e } else { e.under("network") }
         })?;
         for (k, level) in self.network.levels.iter().enumerate() {
-            if let LevelInit::Uniform { low, high } = level.init
-                && !(low.is_finite() && high.is_finite() && low <= high)
-            {
-                return Err(ConfigError::new(
-                    format!("network.levels[{k}].init"),
-                    format!("uniform bounds {low}..{high} must be finite with low <= high"),
-                ));
+            if let LevelInit::Uniform { low, high } = level.init {
+                if !(low.is_finite() && high.is_finite() && low <= high) {
+                    return Err(ConfigError::new(
+                        format!("network.levels[{k}].init"),
+                        format!("uniform bounds {low}..{high} must be finite with low <= high"),
+                    ));
+                }
+                if low.abs() > MAX_INITIAL || high.abs() > MAX_INITIAL {
+                    return Err(ConfigError::new(
+                        format!("network.levels[{k}].init"),
+                        format!(
+                            "uniform bounds {low:e}..{high:e} must lie within [-{MAX_INITIAL}, {MAX_INITIAL}] (the signals are of order one)"
+                        ),
+                    ));
+                }
             }
         }
         for (k, level) in self.network.levels.iter().enumerate() {

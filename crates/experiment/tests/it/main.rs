@@ -8,6 +8,7 @@ mod adaptation;
 mod allocation;
 mod beside;
 mod beyond;
+mod corpus;
 mod grasping;
 mod reaching;
 mod reliability;
