@@ -2,16 +2,17 @@
 //! save and load that resume exactly. The learner itself is in `learner.rs`.
 
 use local_linear_map::{ControllerParams, LearnerState};
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use experiment::RngState;
+use experiment::limits::MAX_CORRECTIONS;
 
 use crate::learner::{Dyn, build_any, controller_dimensions};
-use crate::{floats, guarded, parse};
+use crate::{Signals, budget, check_size, check_steps, floats, guarded, os_error, parse, read_text};
 
 /// What `save` writes.
 #[derive(Serialize, Deserialize)]
@@ -23,6 +24,25 @@ struct Saved {
     params: ControllerParams,
     learner: LearnerState,
     rng: RngState,
+}
+
+/// The one part of a saved controller that decides how much it allocates, the hierarchy of its
+/// nested map, read (everything else skipped) and checked before the whole file is read.
+#[derive(Deserialize)]
+struct SavedSize {
+    learner: SavedSizeLearner,
+}
+
+/// See [`SavedSize`].
+#[derive(Deserialize)]
+struct SavedSizeLearner {
+    som: SavedSizeSom,
+}
+
+/// See [`SavedSize`].
+#[derive(Deserialize)]
+struct SavedSizeSom {
+    spec: nested_som::HierarchySpec,
 }
 
 /// The version of the controller files this module writes and reads.
@@ -40,6 +60,16 @@ impl Controller {
     fn vector(&self, bytes: &[u8], n: usize, what: &str) -> PyResult<Vec<f64>> {
         floats(bytes, 1, n, what)
     }
+}
+
+/// Refuses more corrective moves than a test of an experiment may make.
+fn check_corrections(corrections: usize) -> PyResult<()> {
+    if corrections > MAX_CORRECTIONS {
+        return Err(PyValueError::new_err(format!(
+            "corrections: {corrections} is more than the limit of {MAX_CORRECTIONS}"
+        )));
+    }
+    Ok(())
 }
 
 /// The caller's effector as a Rust function: it is called with a list of joint angles and
@@ -118,22 +148,33 @@ impl Controller {
         guarded(|| self.learner.train_step(&target, &f, &mut self.rng))
     }
 
-    /// `steps` training steps over the rows of `targets` in order, cycling.
+    /// `steps` training steps over the rows of `targets` in order, cycling. `steps` must be at
+    /// least 1 and fit `time_budget` seconds (default 60) by the experiment crate's estimate,
+    /// as on the command line. Training stops at the first step whose effector fails (its
+    /// exception is raised) or, within about 50 ms, at Ctrl-C (`KeyboardInterrupt`); the steps
+    /// done before it are kept, the failing step learns nothing (`step` tells how many were
+    /// done).
+    #[pyo3(signature = (targets, rows, effector, steps, time_budget = None))]
     fn train(
         &mut self,
         targets: &[u8],
         rows: usize,
         effector: &Bound<'_, PyAny>,
         steps: usize,
+        time_budget: Option<f64>,
     ) -> PyResult<()> {
         let n = self.learner.inputs();
+        let seconds = budget(time_budget)?;
+        check_steps(&self.params.network, n, self.learner.joints(), steps, seconds)?;
         let targets = floats(targets, rows, n, "targets")?;
-        if rows == 0 && steps > 0 {
+        if rows == 0 {
             return Err(PyValueError::new_err("targets: no rows"));
         }
         let f = effector_of(effector);
         guarded(|| {
+            let mut signals = Signals::new();
             for t in 0..steps {
+                signals.poll()?;
                 self.learner.train_step(&targets[(t % rows) * n..][..n], &f, &mut self.rng)?;
             }
             Ok(())
@@ -157,7 +198,8 @@ impl Controller {
     }
 
     /// A trial without learning: the gross move and `corrections` corrective moves, each
-    /// sensing the effector. Returns the leaf, the gross move's and the last joint angles.
+    /// sensing the effector (at most 1000, as in an experiment's tests). Returns the leaf, the
+    /// gross move's and the last joint angles.
     #[pyo3(signature = (target, effector, corrections = 1))]
     fn trial(
         &mut self,
@@ -165,6 +207,7 @@ impl Controller {
         effector: &Bound<'_, PyAny>,
         corrections: usize,
     ) -> PyResult<(usize, Vec<f64>, Vec<f64>)> {
+        check_corrections(corrections)?;
         let target = self.vector(target, self.learner.inputs(), "target")?;
         let f = effector_of(effector);
         guarded(|| self.learner.trial(&target, &f, corrections, &mut self.rng))
@@ -181,16 +224,20 @@ impl Controller {
             rng: RngState::capture(&self.rng),
         };
         let text = serde_json::to_string(&saved).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        std::fs::write(path, text).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))
+        std::fs::write(path, text).map_err(|e| os_error(path, &e))
     }
 
-    /// A controller saved by `save`.
+    /// A controller saved by `save`. A file that is missing or not a regular file is an
+    /// `OSError`; one that is truncated, not a saved controller, or of a controller estimated
+    /// above 8 GiB (refused before its network is allocated) is a `ValueError`.
     #[staticmethod]
     fn load(path: &str) -> PyResult<Self> {
         guarded(|| {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+            let text = read_text(path)?;
+            let size: SavedSize = parse(&text, "json", path)?;
+            check_size(&size.learner.som.spec, 0.0, path)?;
             let saved: Saved = parse(&text, "json", path)?;
+            drop(text);
             if saved.format_version != SAVED_VERSION {
                 return Err(PyValueError::new_err(format!(
                     "{path}: format_version {} is not the supported {SAVED_VERSION}",

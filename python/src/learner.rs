@@ -63,6 +63,12 @@ impl<const IN: usize, const OUT: usize> Plant<IN, OUT> for PythonPlant<'_> {
                 v.len()
             )));
         }
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "effector returned {v:?} for joints {:?}: not finite",
+                joints.as_slice()
+            )));
+        }
         Ok(SVector::from_column_slice(&v))
     }
 }

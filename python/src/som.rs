@@ -1,13 +1,16 @@
 //! `NestedSom`: a nested Kohonen map of any depth, trained online on the rows of an array.
 
+use local_linear_map::{LevelInit, LevelParams, NetworkParams};
 use nested_som::{Neighbourhood, SavedNestedSom};
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
-use crate::{bytes_of, check_size, floats, guarded, parse};
+use crate::{
+    Signals, budget, bytes_of, check_size, check_steps, floats, guarded, os_error, parse, read_text,
+};
 
 /// A nested Kohonen map (`nested_som::NestedSom`) with its scratch space and generator.
 #[pyclass(module = "visuomotor._core")]
@@ -39,6 +42,27 @@ impl NestedSom {
             )));
         }
         floats(data, rows, cols, "data")
+    }
+
+    /// The map as the network of a controller, for the estimate of a training step's time.
+    fn network(&self) -> NetworkParams {
+        let spec = self.som.spec();
+        NetworkParams {
+            levels: spec
+                .levels
+                .into_iter()
+                .map(|l| LevelParams {
+                    shape: l.shape,
+                    input: l.input,
+                    rate: l.rate,
+                    width: l.width,
+                    output_width: l.output_width,
+                    init: LevelInit::Samples,
+                })
+                .collect(),
+            cutoff: self.som.cutoff(),
+            shared_slice: nested_som::SharedSlice::default(),
+        }
     }
 }
 
@@ -126,16 +150,32 @@ impl NestedSom {
     }
 
     /// `steps` online steps over the rows in order, cycling; the schedules run from their
-    /// start to their end over these steps. The GIL is released while it trains.
-    fn train(&mut self, py: Python<'_>, data: &[u8], rows: usize, cols: usize, steps: usize) -> PyResult<()> {
+    /// start to their end over these steps. `steps` must be at least 1 and fit `time_budget`
+    /// seconds (default 60) by the experiment crate's estimate, as on the command line. The
+    /// GIL is released while it trains; Ctrl-C stops it within about 50 ms with
+    /// `KeyboardInterrupt`, the map keeping the steps done so far.
+    #[pyo3(signature = (data, rows, cols, steps, time_budget = None))]
+    fn train(
+        &mut self,
+        py: Python<'_>,
+        data: &[u8],
+        rows: usize,
+        cols: usize,
+        steps: usize,
+        time_budget: Option<f64>,
+    ) -> PyResult<()> {
+        let seconds = budget(time_budget)?;
+        check_steps(&self.network(), self.som.input_dim(), 0, steps, seconds)?;
         let values = self.rows(data, rows, cols)?;
-        if rows == 0 && steps > 0 {
+        if rows == 0 {
             return Err(PyValueError::new_err("data: no rows"));
         }
         let (som, nb) = (&mut self.som, &mut self.nb);
         py.detach(|| {
             guarded(|| {
+                let mut signals = Signals::new();
                 for t in 0..steps {
+                    signals.poll()?;
                     let x = &values[(t % rows) * cols..][..cols];
                     som.train_step(x, t as f64 / steps as f64, nb);
                 }
@@ -182,6 +222,9 @@ impl NestedSom {
     /// Quantisation and topographic error of every level over the rows.
     fn quality(&self, py: Python<'_>, data: &[u8], rows: usize, cols: usize) -> PyResult<Vec<(f64, f64)>> {
         let values = self.rows(data, rows, cols)?;
+        if rows == 0 {
+            return Err(PyValueError::new_err("data: no rows"));
+        }
         let samples: Vec<Vec<f64>> = values.chunks_exact(cols.max(1)).map(<[f64]>::to_vec).collect();
         let som = &self.som;
         py.detach(|| {
@@ -199,17 +242,20 @@ impl NestedSom {
     fn save(&self, path: &str) -> PyResult<()> {
         let text = serde_json::to_string(&SavedNestedSom::from(&self.som))
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        std::fs::write(path, text).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))
+        std::fs::write(path, text).map_err(|e| os_error(path, &e))
     }
 
-    /// A map saved by `save`.
+    /// A map saved by `save`. A file that is missing or not a regular file is an `OSError`;
+    /// one that is truncated, not a saved map, or of a map estimated above 8 GiB (refused
+    /// before anything is allocated) is a `ValueError`.
     #[staticmethod]
     #[pyo3(signature = (path, seed = 0))]
     fn load(path: &str, seed: u64) -> PyResult<Self> {
         guarded(|| {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+            let text = read_text(path)?;
             let saved: SavedNestedSom = parse(&text, "json", path)?;
+            drop(text);
+            check_size(&saved.spec, 0.0, path)?;
             let som = nested_som::NestedSom::try_from(saved)
                 .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;
             Ok(Self::from_som(som, seed))

@@ -10,8 +10,12 @@ Self-Organizing Maps* (1992), on NumPy arrays.
 - :func:`run_experiment`: an experiment file, run as ``cargo xtask run`` runs it.
 
 Errors are Python exceptions carrying the Rust message: ``ValueError`` for bad input (a spec or
-experiment file names its line and column or the field), ``OSError`` for files, ``RuntimeError``
-for a failure at run time.
+experiment file names its line and column or the field, an array its offending element),
+``TypeError`` for an argument of the wrong type (an array of complex numbers, strings or objects,
+a float for a count), ``OSError`` for files, ``RuntimeError`` for a failure at run time. Arrays
+of any integer or float dtype, layout or strides are converted to contiguous float64 first. A
+refused call leaves the map or controller as it was. Ctrl-C stops a long ``train`` or
+:func:`run_experiment` within about 50 ms with ``KeyboardInterrupt``.
 """
 
 from __future__ import annotations
@@ -19,11 +23,20 @@ from __future__ import annotations
 import csv
 import io
 import json
+import numbers
+import operator
+import os
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
 from . import _core
+
+MAX_SECONDS: float = _core.MAX_SECONDS
+"""The default ``time_budget``, seconds: the command line's default ``--time-budget``."""
+
+MAX_CORRECTIONS: int = _core.MAX_CORRECTIONS
+"""The most corrective moves of a :meth:`Controller.trial`, as of a test in an experiment."""
 
 __all__ = [
     "NestedSom",
@@ -35,6 +48,8 @@ __all__ = [
     "constant",
     "controller_params",
     "controller_dimensions",
+    "MAX_SECONDS",
+    "MAX_CORRECTIONS",
 ]
 
 Schedule = Any
@@ -101,7 +116,12 @@ def level(
 def _spec_text(spec: Mapping | str) -> tuple[str, str]:
     if isinstance(spec, str):
         return spec, "ron"
+    if not isinstance(spec, Mapping):
+        raise TypeError(f"spec: a dict or the RON text of a HierarchySpec expected, got {type(spec).__name__}")
     spec = dict(spec)
+    levels = spec.get("levels", [])
+    if not isinstance(levels, (list, tuple)) or not all(isinstance(l, Mapping) for l in levels):
+        raise TypeError("spec: levels must be a list of dicts (see level())")
     spec["levels"] = [dict(l, **{k: _schedule(l[k]) for k in ("rate", "width", "output_width") if k in l})
                       for l in spec.get("levels", [])]
     for l in spec["levels"]:
@@ -110,22 +130,88 @@ def _spec_text(spec: Mapping | str) -> tuple[str, str]:
     return json.dumps(spec), "json"
 
 
-def _matrix(x: Any, what: str, cols: int | None = None) -> np.ndarray:
-    a = np.ascontiguousarray(x, dtype=np.float64)
-    if a.ndim == 1:
-        a = a.reshape(1, -1) if cols is None or a.size == cols else a.reshape(-1, cols)
-    if a.ndim != 2:
-        raise ValueError(f"{what}: a (rows, columns) array expected, got shape {a.shape}")
-    if cols is not None and a.shape[1] != cols:
-        raise ValueError(f"{what}: rows of {cols} values expected, got shape {a.shape}")
+_REAL_KINDS = "iuf"  # integer, unsigned and floating dtypes: converted to float64
+
+
+def _array(x: Any, what: str) -> np.ndarray:
+    """``x`` as a NumPy array of real numbers (any integer or float dtype), not yet converted."""
+    if isinstance(x, np.ndarray):
+        a = x
+    else:
+        try:
+            a = np.asarray(x)
+        except (ValueError, TypeError) as e:
+            raise ValueError(f"{what}: not an array of numbers ({e})") from None
+    if a.dtype.kind not in _REAL_KINDS:
+        raise TypeError(f"{what}: an array of dtype {a.dtype} is not accepted: "
+                        "real numbers (an integer or float dtype) are expected")
     return a
 
 
+def _finite_array(a: np.ndarray, what: str) -> np.ndarray:
+    """``a`` as C-contiguous native float64 (a copy if it is not already), checked finite."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = tuple(int(k) for k in np.argwhere(bad)[0])
+        where = i[0] if len(i) == 1 else i
+        raise ValueError(f"{what}: element {where} is {a[i]}, not finite")
+    return a
+
+
+def _matrix(x: Any, what: str, cols: int, allow_empty: bool = False) -> np.ndarray:
+    a = _array(x, what)
+    if a.ndim != 2:
+        hint = " (one row is x.reshape(1, -1))" if a.ndim == 1 else ""
+        raise ValueError(f"{what}: a 2-D array of shape (rows, {cols}) expected, got shape {a.shape}{hint}")
+    if a.shape[1] != cols:
+        raise ValueError(f"{what}: rows of {cols} values expected, got shape {a.shape}")
+    if a.shape[0] == 0 and not allow_empty:
+        raise ValueError(f"{what}: no rows, shape {a.shape}")
+    return _finite_array(a, what)
+
+
 def _vector(x: Any, n: int, what: str) -> bytes:
-    a = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+    a = _array(x, what)
+    if a.ndim != 1:
+        raise ValueError(f"{what}: a 1-D array of {n} values expected, got shape {a.shape}")
     if a.size != n:
         raise ValueError(f"{what}: {n} values expected, got {a.size}")
-    return a.tobytes()
+    return _finite_array(a, what).tobytes()
+
+
+def _integer(value: Any, what: str, minimum: int = 0, maximum: int = 2**64 - 1) -> int:
+    """``value`` as a Python int in ``[minimum, maximum]`` (NumPy integers accepted, bools and
+    floats not)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{what}: an integer expected, got {value!r}")
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{what}: an integer expected, got {type(value).__name__} {value!r:.40}") from None
+    if v < minimum:
+        raise ValueError(f"{what}: {v} must be at least {minimum}")
+    if v > maximum:
+        raise ValueError(f"{what}: {v} is too large (at most {maximum})")
+    return v
+
+
+def _real(value: Any, what: str) -> float:
+    """``value`` as a float (finiteness is checked where it is used)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise TypeError(f"{what}: a real number expected, got {type(value).__name__} {value!r:.40}")
+    return float(value)
+
+
+def _budget(time_budget: float | None) -> float | None:
+    return None if time_budget is None else _real(time_budget, "time_budget")
+
+
+def _path(path: Any, what: str = "path") -> str:
+    try:
+        return os.fsdecode(os.fspath(path))
+    except TypeError:
+        raise TypeError(f"{what}: a str or os.PathLike expected, got {type(path).__name__}") from None
 
 
 class NestedSom:
@@ -143,7 +229,7 @@ class NestedSom:
             self._som = _core_som
             return
         text, fmt = _spec_text(spec)
-        self._som = _core.NestedSom(text, fmt, seed, cutoff)
+        self._som = _core.NestedSom(text, fmt, _integer(seed, "seed"), _real(cutoff, "cutoff"))
 
     @classmethod
     def flat(cls, shape: Sequence[int], dim: int, seed: int = 0, rate=(1.0, 0.01), width=None) -> "NestedSom":
@@ -178,25 +264,34 @@ class NestedSom:
 
     def weights(self, level: int) -> np.ndarray:
         """The weights of every node of ``level``, shape ``(nodes, slice length)``."""
+        level = _integer(level, "level")
         nodes, width = self._som.level_shape(level)
         return np.frombuffer(self._som.weights(level), dtype=np.float64).reshape(nodes, width).copy()
 
     def init_uniform(self, low: Sequence[float], high: Sequence[float]) -> None:
         """Every weight component ``i`` uniform in ``[low[i], high[i])``."""
-        self._som.init_uniform([float(v) for v in low], [float(v) for v in high])
+        d = self.input_dim
+        lo = np.frombuffer(_vector(low, d, "low"), dtype=np.float64)
+        hi = np.frombuffer(_vector(high, d, "high"), dtype=np.float64)
+        self._som.init_uniform(lo.tolist(), hi.tolist())
 
     def init_from_samples(self, X: Any) -> None:
         """Every node at its level's slice of a row of ``X`` drawn at random."""
         a = _matrix(X, "X", self.input_dim)
         self._som.init_from_samples(a.tobytes(), *a.shape)
 
-    def train(self, X: Any, steps: int) -> None:
+    def train(self, X: Any, steps: int, *, time_budget: float | None = None) -> None:
         """``steps`` online steps over the rows of ``X`` (shape ``(n, input_dim)``) in order,
-        cycling; the schedules run from start to end over these steps. Releases the GIL."""
+        cycling; the schedules run from start to end over these steps. Releases the GIL.
+
+        ``steps`` must be at least 1 and is bounded as on the command line: training estimated
+        (pessimistically) above ``time_budget`` seconds (default 60) is refused before it
+        starts. Ctrl-C stops training within about 50 ms with ``KeyboardInterrupt``; the map
+        keeps the steps done so far (its schedules were those of the whole call)."""
+        steps = _integer(steps, "steps", minimum=1)
+        budget = _budget(time_budget)
         a = _matrix(X, "X", self.input_dim)
-        if steps < 0:
-            raise ValueError(f"steps: {steps} must not be negative")
-        self._som.train(a.tobytes(), a.shape[0], a.shape[1], int(steps))
+        self._som.train(a.tobytes(), a.shape[0], a.shape[1], steps, budget)
 
     def winner(self, x: Any) -> int:
         """The index of the winning leaf of one input."""
@@ -227,14 +322,16 @@ class NestedSom:
         """The deepest level's topographic error over the rows."""
         return self.quality(X)[-1]["topographic_error"]
 
-    def save(self, path: str) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Writes the map (spec, cut-off, weights) as JSON."""
-        self._som.save(str(path))
+        self._som.save(_path(path))
 
     @classmethod
-    def load(cls, path: str, seed: int = 0) -> "NestedSom":
-        """A map written by :meth:`save`."""
-        return cls({}, _core_som=_core.NestedSom.load(str(path), seed))
+    def load(cls, path: str | os.PathLike, seed: int = 0) -> "NestedSom":
+        """A map written by :meth:`save`. A missing file is ``FileNotFoundError`` (an
+        ``OSError``, as is a path that is not a regular file); a truncated or otherwise bad
+        file, or one whose map would take above 8 GiB, is ``ValueError``."""
+        return cls({}, _core_som=_core.NestedSom.load(_path(path), _integer(seed, "seed")))
 
     def __repr__(self) -> str:
         shapes = " of ".join(str(tuple(l["shape"])) for l in self.spec["levels"])
@@ -301,8 +398,9 @@ class Controller:
             if "output_rate" in p:
                 p["output_rate"] = _schedule(p["output_rate"])
             text, fmt = json.dumps(p), "json"
-        s = np.zeros((0, inputs)) if samples is None else _matrix(samples, "samples", inputs)
-        self._c = _core.Controller(text, int(inputs), int(joints), s.tobytes(), s.shape[0], fmt, int(seed))
+        inputs, joints = _integer(inputs, "inputs", 1), _integer(joints, "joints", 1)
+        s = np.zeros((0, inputs)) if samples is None else _matrix(samples, "samples", inputs, allow_empty=True)
+        self._c = _core.Controller(text, inputs, joints, s.tobytes(), s.shape[0], fmt, _integer(seed, "seed"))
 
     @property
     def inputs(self) -> int:
@@ -326,18 +424,43 @@ class Controller:
 
     @staticmethod
     def _effector(effector: Callable[[np.ndarray], Any], n: int) -> Callable[[list], list]:
+        if not callable(effector):
+            raise TypeError(f"effector: a function of the joint angles expected, got {type(effector).__name__}")
+
         def call(joints: list) -> list:
-            out = np.asarray(effector(np.asarray(joints, dtype=np.float64)), dtype=np.float64).reshape(-1)
-            if out.size != n:
-                raise ValueError(f"effector returned {out.size} values, the signal has {n}")
-            return out.tolist()
+            out = effector(np.asarray(joints, dtype=np.float64))
+            try:
+                a = np.asarray(out)
+            except (ValueError, TypeError):
+                a = None
+            if a is None or a.dtype.kind not in _REAL_KINDS or a.ndim == 0:
+                raise TypeError(f"effector returned {type(out).__name__} {out!r:.60}, "
+                                f"not a sequence of {n} real numbers")
+            if a.ndim != 1:
+                raise ValueError(f"effector returned an array of shape {a.shape}, not {n} values")
+            if a.size != n:
+                raise ValueError(f"effector returned {a.size} values, the signal has {n}")
+            a = a.astype(np.float64)
+            if not np.isfinite(a).all():
+                raise ValueError(f"effector returned {a.tolist()} for joints {list(joints)}: not finite")
+            return a.tolist()
         return call
 
-    def train(self, targets: Any, effector: Callable[[np.ndarray], Any], steps: int) -> None:
+    def train(self, targets: Any, effector: Callable[[np.ndarray], Any], steps: int, *,
+              time_budget: float | None = None) -> None:
         """``steps`` training steps over the rows of ``targets`` (target signals) in order,
-        cycling; ``effector`` is called twice a step."""
+        cycling; ``effector`` is called twice a step.
+
+        ``steps`` must be at least 1 and is bounded as on the command line: training estimated
+        above ``time_budget`` seconds (default 60; the estimate does not know how slow your
+        effector is) is refused before it starts. Training stops at the first step whose
+        effector raises or returns a bad signal (that exception is raised) and, within about
+        50 ms, at Ctrl-C (``KeyboardInterrupt``): the steps done before are kept, the failing
+        step learns nothing, and :attr:`step` tells how many steps the controller has taken."""
+        steps = _integer(steps, "steps", minimum=1)
+        budget = _budget(time_budget)
         a = _matrix(targets, "targets", self.inputs)
-        self._c.train(a.tobytes(), a.shape[0], self._effector(effector, self.inputs), int(steps))
+        self._c.train(a.tobytes(), a.shape[0], self._effector(effector, self.inputs), steps, budget)
 
     def train_step(self, target: Any, effector: Callable[[np.ndarray], Any]) -> int:
         """One training step on a target signal; returns the winning leaf."""
@@ -350,36 +473,46 @@ class Controller:
 
     def correction(self, leaf: int, target: Any, observed: Any, gain: float = 1.0) -> np.ndarray:
         """The corrective move (12.9) of ``leaf``: ``gain A (target - observed)``."""
-        return np.array(self._c.correction(int(leaf), _vector(target, self.inputs, "target"),
-                                           _vector(observed, self.inputs, "observed"), float(gain)))
+        return np.array(self._c.correction(_integer(leaf, "leaf"), _vector(target, self.inputs, "target"),
+                                           _vector(observed, self.inputs, "observed"), _real(gain, "gain")))
 
     def trial(self, target: Any, effector: Callable[[np.ndarray], Any], corrections: int = 1
               ) -> tuple[int, np.ndarray, np.ndarray]:
         """A trial without learning: the leaf, the gross move's joint angles and those after
-        ``corrections`` corrective moves (each sensing the effector anew)."""
+        ``corrections`` corrective moves (each sensing the effector anew; at most
+        ``MAX_CORRECTIONS``, 1000, as in an experiment's tests)."""
+        corrections = _integer(corrections, "corrections", maximum=MAX_CORRECTIONS)
         leaf, gross, last = self._c.trial(_vector(target, self.inputs, "target"),
-                                          self._effector(effector, self.inputs), int(corrections))
+                                          self._effector(effector, self.inputs), corrections)
         return leaf, np.array(gross), np.array(last)
 
-    def save(self, path: str) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Writes the controller (params, learner, generator) as JSON; :meth:`load` resumes it
         exactly."""
-        self._c.save(str(path))
+        self._c.save(_path(path))
 
     @classmethod
-    def load(cls, path: str) -> "Controller":
-        """A controller written by :meth:`save`."""
-        return cls({}, 0, 0, _core_controller=_core.Controller.load(str(path)))
+    def load(cls, path: str | os.PathLike) -> "Controller":
+        """A controller written by :meth:`save`. Errors as :meth:`NestedSom.load`."""
+        return cls({}, 0, 0, _core_controller=_core.Controller.load(_path(path)))
 
     def __repr__(self) -> str:
         return f"Controller(inputs={self.inputs}, joints={self.joints}, leaves={self.leaf_count}, step={self.step})"
 
 
-def run_experiment(path: str, seed: int | None = None, steps: int | None = None) -> tuple[dict, dict]:
+def run_experiment(path: str | os.PathLike, seed: int | None = None, steps: int | None = None, *,
+                   time_budget: float | None = None) -> tuple[dict, dict]:
     """Runs an experiment file (``configs/chapter12.ron``) as ``cargo xtask run`` does, writing
     nothing: returns the summary (the dict of ``summary.json``) and the metrics (a dict of
-    arrays, one per column of ``metrics.csv``; empty fields are NaN)."""
-    summary, metrics = _core.run_experiment(str(path), seed, steps)
+    arrays, one per column of ``metrics.csv``; empty fields are NaN).
+
+    ``steps`` (at least 1) and the file are bounded as on the command line: an experiment
+    estimated above ``time_budget`` seconds (default 60, ``--time-budget``) is refused before
+    it starts. Releases the GIL; Ctrl-C stops the run within about 50 ms with
+    ``KeyboardInterrupt``."""
+    seed = None if seed is None else _integer(seed, "seed")
+    steps = None if steps is None else _integer(steps, "steps", minimum=1)
+    summary, metrics = _core.run_experiment(_path(path), seed, steps, _budget(time_budget))
     rows = list(csv.reader(io.StringIO(metrics)))
     header, body = rows[0], rows[1:]
     columns = {}

@@ -6,11 +6,17 @@
 2. Every command of the README's and docs/*.md's `sh` blocks runs, in the order given (README
    first, then the docs in alphabetical order), in a fresh clone of the repository, and exits
    with 0. The README's test command is left to CI itself (it runs it). A command whose
-   comment says "Ctrl-C" is stopped by SIGINT after a few seconds and must exit 130.
+   comment says "Ctrl-C" is stopped by SIGINT after a few seconds and must exit 130. A command
+   given again, word for word, on a later page ran already (results are deterministic, and
+   running a finished experiment again only replaces its results): it is named, not run twice.
+   A long command may give its short form in its comment, "(shorter: ARGS)": the docs test
+   runs it with ARGS in place of the options of the same names, and says so.
 
     python3 tests/docs/run_commands.py [--links-only] [--keep DIR]
 
-Run from the repository's root; the clone shares its target folder, so nothing is built twice.
+Run from the repository's root; the clone shares its target folders (`pip install ./python`
+the one CI's Python stage builds in, `target/python`), so nothing is built twice. Every
+command's time is printed, and the longest at the end.
 """
 
 import argparse
@@ -74,16 +80,41 @@ def commands():
     return out
 
 
+def shortened(command, comment):
+    """`command` with the options of its comment's "(shorter: ARGS)" put in place."""
+    m = re.search(r"\(shorter: ([^)]*)\)", comment)
+    if not m:
+        return command
+    words, short = shlex.split(command), shlex.split(m.group(1))
+    for i in range(0, len(short), 2):
+        option, value = short[i], short[i + 1]
+        if option not in words:
+            raise SystemExit(f"shorter form of {command!r}: {option} is not one of its options")
+        words[words.index(option) + 1] = value
+    return shlex.join(words)
+
+
 def run_all(clone):
     env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target"))
-    failures = []
+    failures, ran, times = [], set(), []
     for page, command, comment in commands():
         if command in SKIPPED:
             print(f"[{page}] skipped (CI runs it): {command}", flush=True)
             continue
+        if command in ran:
+            print(f"[{page}] ran above: {command}", flush=True)
+            continue
+        ran.add(command)
+        run = shortened(command, comment)
+        if run != command:
+            print(f"[{page}] in its shorter form: {run}", flush=True)
+        words = shlex.split(run)
+        this_env = env
+        if words[:2] == ["pip", "install"]:
+            this_env = dict(env, CARGO_TARGET_DIR=str(ROOT / "target" / "python"))
         start = time.monotonic()
         interrupt = "ctrl-c" in comment.lower()
-        proc = subprocess.Popen(shlex.split(command), cwd=clone, env=env,
+        proc = subprocess.Popen(words, cwd=clone, env=this_env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 start_new_session=True)
         if interrupt:
@@ -94,9 +125,14 @@ def run_all(clone):
         # cargo passes the xtask's exit code on; an interrupted run must say 130.
         expected = 130 if interrupt else 0
         status = "ok" if proc.returncode == expected else f"FAILED (exit {proc.returncode}, expected {expected})"
-        print(f"[{page}] {status} in {took:.1f} s: {command}", flush=True)
+        print(f"[{page}] {status} in {took:.1f} s: {run}", flush=True)
+        times.append((took, f"[{page}] {run}"))
         if proc.returncode != expected:
-            failures.append(f"{page}: {command}: exit {proc.returncode}\n{output[-3000:]}")
+            failures.append(f"{page}: {run}: exit {proc.returncode}\n{output[-3000:]}")
+    print("the longest commands:")
+    for took, what in sorted(times, reverse=True)[:10]:
+        print(f"{took:8.1f} s  {what}")
+    print(f"{sum(t for t, _ in times):8.1f} s  all {len(times)} commands")
     return failures
 
 

@@ -31,13 +31,20 @@ mod figure;
 pub struct Analyse {
     /// A results folder holding `learner.json` (a finished run) or `checkpoint.json`.
     dir: PathBuf,
-    /// Step of the central differences of the signal Jacobian, in radians.
+    /// Step of the central differences of the signal Jacobian, in radians (at most 0.1).
     #[arg(long, default_value_t = 1e-6)]
     h: f64,
-    /// Leaves listed in the table of the worst.
+    /// Leaves listed in the table of the worst (at most 10,000; analysis.csv lists every leaf).
     #[arg(long, default_value_t = 10)]
     worst: usize,
 }
+
+/// The largest step of the central differences: past it they measure no derivative of the
+/// signal (a joint's range is a few radians).
+const MAX_H: f64 = 0.1;
+
+/// The most leaves listed in the printed table of the worst (analysis.csv holds every leaf).
+const MAX_WORST: usize = 10_000;
 
 /// The analysis of one leaf.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -76,9 +83,30 @@ impl Analyse {
         if !(self.h.is_finite() && self.h > 0.0) {
             return Err(Failure::Input(format!("--h: {} must be finite and positive", self.h)));
         }
-        let saved = load(&self.dir)?;
+        if self.h > MAX_H {
+            return Err(Failure::Input(format!(
+                "--h: {} is more than the limit of {MAX_H} rad (central differences that wide measure no derivative)",
+                self.h
+            )));
+        }
+        if self.worst > MAX_WORST {
+            return Err(Failure::Input(format!(
+                "--worst: {} is more than the limit of {MAX_WORST} (analysis.csv lists every leaf)",
+                self.worst
+            )));
+        }
+        let (path, saved) = load_from(&self.dir)?;
         let (experiment, learner) =
-            saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", self.dir.display())))?;
+            saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let config = experiment.config();
+        let seconds = experiment::limits::analysis_seconds(config, config.task.joints());
+        experiment::limits::check_seconds(
+            &path.display().to_string(),
+            &format!("the analysis of every leaf and of {} test cylinders", config.evaluation.cylinders),
+            seconds,
+            experiment::limits::Budget::default(),
+        )
+        .map_err(|e| Failure::Input(e.to_string()))?;
         // The true Jacobian is the noise-free cameras': noise would enter the differences.
         let mut ideal = experiment.config().world;
         for camera in &mut ideal.cameras {
@@ -116,31 +144,22 @@ impl Analyse {
 
 /// The saved learner of a results folder: `learner.json`, or else `checkpoint.json`.
 pub(crate) fn load(dir: &Path) -> Result<SavedLearner, Failure> {
+    load_from(dir).map(|(_, saved)| saved)
+}
+
+/// The file a results folder's saved learner is read from (`learner.json`, or else
+/// `checkpoint.json`) and its size in bytes, not yet read.
+pub(crate) fn saved_file(dir: &Path) -> Result<(PathBuf, u64), Failure> {
     if !dir.is_dir() {
         return Err(Failure::Input(format!("{}: not a results folder", dir.display())));
     }
-    let read = |name: &str| -> Result<Option<String>, Failure> {
+    for name in [crate::experiment::LEARNER_FILE, crate::experiment::CHECKPOINT_FILE] {
         let path = dir.join(name);
-        match std::fs::read_to_string(&path) {
-            Ok(text) => Ok(Some(text)),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(Failure::Input(format!("{}: {e}", path.display()))),
+        match std::fs::metadata(&path) {
+            Ok(m) => return Ok((path, m.len())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(Failure::Input(format!("{}: {e}", path.display()))),
         }
-    };
-    let json_error = |name: &str, e: serde_json::Error| {
-        Failure::Input(format!("{}:{}:{}: {e}", dir.join(name).display(), e.line(), e.column()))
-    };
-    if let Some(text) = read(crate::experiment::LEARNER_FILE)? {
-        return serde_json::from_str(&text).map_err(|e| json_error(crate::experiment::LEARNER_FILE, e));
-    }
-    if let Some(text) = read(crate::experiment::CHECKPOINT_FILE)? {
-        let cp: Checkpoint =
-            serde_json::from_str(&text).map_err(|e| json_error(crate::experiment::CHECKPOINT_FILE, e))?;
-        return Ok(SavedLearner {
-            format_version: experiment::SAVED_LEARNER_VERSION,
-            config: cp.config,
-            learner: cp.learner,
-        });
     }
     Err(Failure::Input(format!(
         "{}: holds neither {} nor {}",
@@ -148,6 +167,26 @@ pub(crate) fn load(dir: &Path) -> Result<SavedLearner, Failure> {
         crate::experiment::LEARNER_FILE,
         crate::experiment::CHECKPOINT_FILE
     )))
+}
+
+/// As [`load`], with the file it was read from. A file larger than
+/// [`experiment::limits::MAX_STATE_FILE_BYTES`] is refused before it is read.
+pub(crate) fn load_from(dir: &Path) -> Result<(PathBuf, SavedLearner), Failure> {
+    let (path, _) = saved_file(dir)?;
+    let text = crate::report::read_at_most(&path, experiment::limits::MAX_STATE_FILE_BYTES)?;
+    let json_error =
+        |e: serde_json::Error| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()));
+    let saved = if path.ends_with(crate::experiment::LEARNER_FILE) {
+        serde_json::from_str(&text).map_err(json_error)?
+    } else {
+        let cp: Checkpoint = serde_json::from_str(&text).map_err(json_error)?;
+        SavedLearner {
+            format_version: experiment::SAVED_LEARNER_VERSION,
+            config: cp.config,
+            learner: cp.learner,
+        }
+    };
+    Ok((path, saved))
 }
 
 /// A faer matrix of a nalgebra one (both column-major).

@@ -6,9 +6,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use experiment::limits::{Budget, check_checkpoints, check_threads};
 use experiment::{
-    Checkpoint, Control, Event, Experiment, ExperimentConfig, LoadError, Outcome, RunError, RunOptions,
-    RunReport, StoredOptions,
+    Checkpoint, Control, Event, Experiment, LoadError, Outcome, RunError, RunOptions, RunReport,
+    StoredOptions,
 };
 
 use crate::Failure;
@@ -16,6 +17,9 @@ use crate::files::{Claim, ClaimMode, write_atomic};
 
 /// Name of the checkpoint file in a results folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+
+/// A resumed run's checkpoint interval, as its checkpoint names it.
+const STORED_EVERY: &str = "checkpoint.json: options.checkpoint_every";
 
 /// Name of the trained learner's file in a results folder.
 pub const LEARNER_FILE: &str = "learner.json";
@@ -94,7 +98,7 @@ impl Run {
     pub fn run(&self) -> Result<(), Failure> {
         // Parsed, changed by the options, then checked once: errors name `path:line:col`
         // (syntax, unknown fields, wrong types) or `path: field: message` (the check).
-        let mut config = ExperimentConfig::read(&self.config).map_err(|e| Failure::Input(e.to_string()))?;
+        let mut config = crate::report::read::read_config(&self.config)?;
         if let Some(seed) = self.seed {
             config.seed = seed;
         }
@@ -105,16 +109,12 @@ impl Run {
             config.steps = steps;
             config.figures.snapshots.retain(|&s| s <= steps);
         }
-        if !(self.time_budget.is_finite() && self.time_budget > 0.0) {
-            return Err(Failure::Input(format!(
-                "--time-budget: {} must be finite and positive",
-                self.time_budget
-            )));
-        }
-        let budget = experiment::limits::Budget { seconds: self.time_budget };
-        let experiment = config
-            .check_within(budget)
-            .map_err(|e| Failure::Input(LoadError::checked(&self.config, e).to_string()))?;
+        let budget =
+            Budget::new("--time-budget", self.time_budget).map_err(|e| Failure::Input(e.to_string()))?;
+        let experiment = config.check_within(budget).map_err(|e| match self.steps {
+            Some(steps) if e.path == "steps" => Failure::Input(format!("--steps: {steps}: {}", e.message)),
+            _ => Failure::Input(LoadError::checked(&self.config, e).to_string()),
+        })?;
         let config = experiment.config();
         let out = self
             .out
@@ -150,6 +150,8 @@ impl Run {
                 Begin::State(Box::new(saved.learner))
             }
         };
+        let from_step = if let Begin::State(state) = &begin { state.step } else { 0 };
+        self.common.check(&experiment, None, from_step, budget)?;
         // The same experiment and seed run again replace their own results; anything else in
         // the folder needs --force.
         let force = self.force || crate::files::replaceable(&out, &config.name, config.seed)?;
@@ -165,16 +167,29 @@ fn default_threads() -> usize {
 }
 
 impl Common {
+    /// The options given, else those the run was started with (`resumed`), bounded.
     fn options(&self, resumed: Option<&StoredOptions>) -> Result<RunOptions, Failure> {
         let threads = self.threads.or(resumed.map(|o| o.threads)).unwrap_or_else(default_threads);
-        if threads == 0 {
-            return Err(Failure::Input("--threads: must be at least 1".into()));
-        }
+        check_threads("--threads", threads).map_err(|e| Failure::Input(e.to_string()))?;
         if self.checkpoint_every == Some(0) {
             return Err(Failure::Input("--checkpoint-every: must be at least 1".into()));
         }
         let checkpoint_every = self.checkpoint_every.or(resumed.and_then(|o| o.checkpoint_every));
         Ok(RunOptions { threads, checkpoint_every })
+    }
+
+    /// Checks the options before the folder is claimed: bounded, checkpoints within `budget`.
+    fn check(
+        &self,
+        experiment: &Experiment,
+        resumed: Option<&StoredOptions>,
+        from_step: usize,
+        budget: Budget,
+    ) -> Result<(), Failure> {
+        let Some(every) = self.options(resumed)?.checkpoint_every else { return Ok(()) };
+        let field = if self.checkpoint_every.is_some() { "--checkpoint-every" } else { STORED_EVERY };
+        check_checkpoints(field, experiment.config(), every, from_step, budget)
+            .map_err(|e| Failure::Input(e.to_string()))
     }
 
     /// Runs (or resumes) into `out`: checkpoints as asked, a checkpoint and exit code 130 on

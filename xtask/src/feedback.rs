@@ -34,16 +34,53 @@ struct Series {
     by_corrections: Vec<CorrectionsError>,
 }
 
+/// The most the learner files of one feedback may hold together (they are held at once):
+/// what one checked experiment's may.
+const MAX_TOTAL_BYTES: u64 = experiment::limits::MAX_STATE_FILE_BYTES;
+
 impl Feedback {
     pub fn run(&self) -> Result<(), Failure> {
-        let mut series = Vec::new();
+        // Everything is checked before any test: the numbers of corrections, the files' sizes,
+        // the learners, and the time of all the tests together.
+        let limits = |e: experiment::ConfigError| Failure::Input(e.to_string());
+        experiment::limits::check_corrections_list("--corrections", &self.corrections).map_err(limits)?;
+        let mut total = 0u64;
         for dir in &self.dirs {
-            let saved = crate::analyse::load(dir)?;
+            let (path, size) = crate::analyse::saved_file(dir)?;
+            crate::report::check_size(&path, size, experiment::limits::MAX_STATE_FILE_BYTES)?;
+            total = total.saturating_add(size);
+            if total > MAX_TOTAL_BYTES {
+                return Err(Failure::Input(format!(
+                    "{}: the learner files of one feedback hold more than the limit of {} together",
+                    path.display(),
+                    crate::report::shown_bytes(MAX_TOTAL_BYTES)
+                )));
+            }
+        }
+        let k_max = self.corrections.iter().copied().max().unwrap_or(1);
+        let mut learners = Vec::new();
+        let mut seconds = 0.0;
+        for dir in &self.dirs {
+            let (path, saved) = crate::analyse::load_from(dir)?;
             let (experiment, learner) =
-                saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", dir.display())))?;
+                saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
             let TaskLearner::Gripper(learner) = learner else {
                 return Err(Failure::Input(format!("{}: not a gripper run", dir.display())));
             };
+            let config = experiment.config();
+            seconds += experiment::limits::test_seconds(config, k_max)
+                + experiment::limits::calibration_seconds(config);
+            learners.push((dir, experiment, learner));
+        }
+        experiment::limits::check_seconds(
+            "--corrections",
+            &format!("the test of {} learner(s) with up to {k_max} corrective moves", self.dirs.len()),
+            seconds,
+            experiment::limits::Budget::default(),
+        )
+        .map_err(limits)?;
+        let mut series = Vec::new();
+        for (dir, experiment, learner) in learners {
             let by_corrections =
                 experiment::corrections_errors(&experiment, &learner, &self.corrections, None).map_err(
                     |e| match e {

@@ -298,7 +298,9 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
         return refuse("holds the checkpoint of a stopped run (cargo xtask resume continues it)".into());
     }
     let summary: Option<serde_json::Value> =
-        std::fs::read_to_string(dir.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
+        crate::report::read::read_at_most(&dir.join("summary.json"), crate::report::MAX_SUMMARY_BYTES)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
     let Some(summary) = summary else {
         return refuse("holds no finished run".into());
     };

@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use experiment::{ExperimentConfig, LoadError};
+use experiment::LoadError;
 
 use crate::Failure;
 use crate::files::write_atomic;
@@ -53,7 +53,7 @@ struct Point {
 
 impl Noise {
     pub fn run(&self) -> Result<(), Failure> {
-        let base = ExperimentConfig::read(&self.config).map_err(|e| Failure::Input(e.to_string()))?;
+        let base = crate::report::read::read_config(&self.config)?;
         if !base.task.has_orientation() {
             return Err(Failure::Input(format!(
                 "{}: the noise sweep needs the gripper task",
@@ -70,23 +70,58 @@ impl Noise {
         }
         let mut settings: Vec<(&'static str, f64)> = self.sigmas.iter().map(|&s| ("sigma", s)).collect();
         settings.extend(self.pitches.iter().map(|&p| ("pitch", p)));
+        if self.seeds.is_empty() {
+            return Err(Failure::Input("--seeds: needs at least one seed".into()));
+        }
+        let setting = |kind: &str, value: f64, seed: u64| {
+            let mut config = base.clone();
+            config.seed = seed;
+            for c in &mut config.world.cameras {
+                match kind {
+                    "sigma" => c.noise_sigma = value,
+                    _ => {
+                        c.noise_sigma = 0.0;
+                        c.pixel_pitch = Some(value);
+                    }
+                }
+            }
+            let argument = if kind == "sigma" { "--sigmas" } else { "--pitches" };
+            config.check().map_err(|e| {
+                Failure::Input(format!("{argument}: {value}: {}", LoadError::checked(&self.config, e)))
+            })
+        };
+        let Some(&(kind, value)) = settings.first() else {
+            return Err(Failure::Input("--sigmas and --pitches: needs at least one setting".into()));
+        };
+        // The whole sweep is estimated before anything runs: a run of the checked config (noise
+        // changes no cost) and its floor, times the settings and the seeds.
+        let first = setting(kind, value, self.seeds[0])?;
+        let config = first.config();
+        let (dim, joints) = (config.task.input_dim(), config.task.joints());
+        let one = experiment::limits::estimate(config, dim, joints).seconds
+            + experiment::limits::floor_seconds(config, config.evaluation.corrections);
+        let runs = settings.len() as f64 * self.seeds.len() as f64;
+        let field = if self.seeds.len() > settings.len() { "--seeds" } else { "--sigmas and --pitches" };
+        experiment::limits::check_seconds(
+            field,
+            &format!(
+                "the sweep of {} settings x {} seeds (a run of {} and its floor each)",
+                settings.len(),
+                self.seeds.len(),
+                self.config.display()
+            ),
+            one * runs,
+            experiment::limits::Budget::default(),
+        )
+        .map_err(|e| Failure::Input(e.to_string()))?;
+        // Every setting checked before anything runs.
+        for &(kind, value) in &settings {
+            setting(kind, value, self.seeds[0])?;
+        }
         let mut points = Vec::new();
         for &(kind, value) in &settings {
             for &seed in &self.seeds {
-                let mut config = base.clone();
-                config.seed = seed;
-                for c in &mut config.world.cameras {
-                    match kind {
-                        "sigma" => c.noise_sigma = value,
-                        _ => {
-                            c.noise_sigma = 0.0;
-                            c.pixel_pitch = Some(value);
-                        }
-                    }
-                }
-                let experiment = config.check().map_err(|e| {
-                    Failure::Input(format!("{kind} {value}: {}", LoadError::checked(&self.config, e)))
-                })?;
+                let experiment = setting(kind, value, seed)?;
                 let report =
                     experiment::run(&experiment, &mut |_| {}).map_err(|e| Failure::Other(e.to_string()))?;
                 let last = report.last();

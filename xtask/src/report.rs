@@ -14,6 +14,9 @@ use crate::files::write_atomic;
 mod book;
 mod chart;
 mod page;
+pub(crate) mod read;
+
+pub(crate) use read::{check_size, read_at_most, shown_bytes};
 
 pub(crate) use chart::sweep_cells as sweep_figure;
 
@@ -56,11 +59,12 @@ impl Report {
 pub fn render(dirs: &[PathBuf]) -> Result<String, Failure> {
     let mut runs = Vec::new();
     let mut sweeps = Vec::new();
+    let mut reading = Reading::default();
     for dir in dirs {
         if dir.join("summary.json").is_file() {
-            runs.push(RunFolder::load(dir)?);
+            runs.push(RunFolder::load(dir, &mut reading)?);
         } else if dir.join("sweep.csv").is_file() {
-            sweeps.push(SweepFolder::load(dir)?);
+            sweeps.push(SweepFolder::load(dir, &mut reading)?);
         } else {
             return Err(Failure::Input(format!(
                 "{}: neither a run's results folder (no summary.json) nor a merged sweep (no sweep.csv)",
@@ -89,20 +93,20 @@ pub(crate) const FIGURES: [&str; 8] =
     ["fig12_7", "fig12_5", "fig12_6", "fig12_9", "fig12_10", "adaptation", "feedback", "analysis"];
 
 impl RunFolder {
-    fn load(dir: &Path) -> Result<Self, Failure> {
-        let summary: Value = read_json(&dir.join("summary.json"))?;
+    fn load(dir: &Path, reading: &mut Reading) -> Result<Self, Failure> {
+        let summary: Value = reading.json(&dir.join("summary.json"))?;
         if !summary.get("final").is_some_and(Value::is_object) {
             return Err(Failure::Input(format!(
                 "{}: no \"final\" object",
                 dir.join("summary.json").display()
             )));
         }
-        let metrics = Table::read(&dir.join("metrics.csv"))?;
+        let metrics = reading.table(&dir.join("metrics.csv"))?;
         let mut figures = Vec::new();
         for name in FIGURES {
             let path = dir.join(format!("{name}.svg"));
             if path.is_file() {
-                figures.push((name.to_owned(), read_svg(&path)?));
+                figures.push((name.to_owned(), reading.svg(&path)?));
             }
         }
         Ok(Self { dir: dir.to_owned(), summary, metrics, figures })
@@ -131,10 +135,10 @@ pub(crate) struct SweepFolder {
 }
 
 impl SweepFolder {
-    fn load(dir: &Path) -> Result<Self, Failure> {
-        let table = Table::read(&dir.join("sweep.csv"))?;
+    fn load(dir: &Path, reading: &mut Reading) -> Result<Self, Failure> {
+        let table = reading.table(&dir.join("sweep.csv"))?;
         let svg = dir.join("sweep.svg");
-        let figure = if svg.is_file() { Some(read_svg(&svg)?) } else { None };
+        let figure = if svg.is_file() { Some(reading.svg(&svg)?) } else { None };
         Ok(Self { dir: dir.to_owned(), table, figure })
     }
 }
@@ -149,10 +153,6 @@ pub(crate) struct Table {
 }
 
 impl Table {
-    fn read(path: &Path) -> Result<Self, Failure> {
-        Self::parse(&read_text(path)?, path)
-    }
-
     /// Parses CSV `text`; errors name `path` and the line.
     pub fn parse(text: &str, path: &Path) -> Result<Self, Failure> {
         let mut lines = text.lines();
@@ -200,22 +200,70 @@ fn split_csv(line: &str) -> Vec<String> {
     fields
 }
 
-fn read_text(path: &Path) -> Result<String, Failure> {
-    std::fs::read_to_string(path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))
+/// The largest `summary.json` the report reads: a run writes some kilobytes.
+pub(crate) const MAX_SUMMARY_BYTES: u64 = 16 << 20;
+/// The largest `metrics.csv` or `sweep.csv` the report reads (a row per test, a row per cell).
+const MAX_TABLE_BYTES: u64 = 256 << 20;
+/// The largest figure the report places inline; a larger one is left out with a note.
+const MAX_FIGURE_BYTES: u64 = 64 << 20;
+/// The most the report reads of all its folders together.
+const MAX_REPORT_BYTES: u64 = 1 << 30;
+
+/// What the report has read so far, so that all its folders together stay within
+/// [`MAX_REPORT_BYTES`].
+#[derive(Debug, Default)]
+struct Reading {
+    total: u64,
 }
 
-fn read_json(path: &Path) -> Result<Value, Failure> {
-    let text = read_text(path)?;
-    serde_json::from_str(&text)
-        .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))
-}
+impl Reading {
+    /// The text of `path`, at most `max_bytes`, counted.
+    fn text(&mut self, path: &Path, max_bytes: u64) -> Result<String, Failure> {
+        let text = read_at_most(path, max_bytes)?;
+        self.total += text.len() as u64;
+        if self.total > MAX_REPORT_BYTES {
+            return Err(Failure::Input(format!(
+                "{}: the files of the report's folders hold more than the limit of {} together",
+                path.display(),
+                shown_bytes(MAX_REPORT_BYTES)
+            )));
+        }
+        Ok(text)
+    }
 
-/// An SVG file's `<svg>` element, to be placed inline.
-fn read_svg(path: &Path) -> Result<String, Failure> {
-    let text = read_text(path)?;
-    let start =
-        text.find("<svg").ok_or_else(|| Failure::Input(format!("{}: no <svg> element", path.display())))?;
-    Ok(text[start..].to_owned())
+    fn json(&mut self, path: &Path) -> Result<Value, Failure> {
+        let text = self.text(path, MAX_SUMMARY_BYTES)?;
+        serde_json::from_str(&text)
+            .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))
+    }
+
+    fn table(&mut self, path: &Path) -> Result<Table, Failure> {
+        Table::parse(&self.text(path, MAX_TABLE_BYTES)?, path)
+    }
+
+    /// An SVG file's `<svg>` element, to be placed inline; a figure larger than
+    /// [`MAX_FIGURE_BYTES`] is not read, and a note stands in its place.
+    fn svg(&mut self, path: &Path) -> Result<String, Failure> {
+        let size =
+            std::fs::metadata(path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?.len();
+        if size > MAX_FIGURE_BYTES {
+            eprintln!(
+                "{}: {size} bytes, more than the {} a report places inline: left out",
+                path.display(),
+                shown_bytes(MAX_FIGURE_BYTES)
+            );
+            return Ok(format!(
+                "<p>{} holds {size} bytes, more than the {} a report places inline: open the file itself.</p>",
+                path.display().to_string().replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;"),
+                shown_bytes(MAX_FIGURE_BYTES)
+            ));
+        }
+        let text = self.text(path, MAX_FIGURE_BYTES)?;
+        let start = text
+            .find("<svg")
+            .ok_or_else(|| Failure::Input(format!("{}: no <svg> element", path.display())))?;
+        Ok(text[start..].to_owned())
+    }
 }
 
 /// Mean, standard deviation (n - 1; 0 for one value), minimum and maximum.

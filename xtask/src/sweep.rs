@@ -45,6 +45,9 @@ pub struct Axis {
 /// The most runs a sweep may hold.
 const MAX_RUNS: usize = 100_000;
 
+/// The largest sweep file read (RON text).
+const MAX_SWEEP_FILE_BYTES: u64 = 4 << 20;
+
 /// `cargo xtask sweep FILE [--out DIR] [--shard i/n] [--jobs N]`.
 #[derive(Debug, clap::Args)]
 pub struct Sweep {
@@ -102,13 +105,18 @@ fn cells(grid: &[Axis]) -> Vec<Vec<usize>> {
     out
 }
 
-/// Parses `i/n`.
+/// Parses `i/n`: 0 <= i < n, n at most [`MAX_RUNS`] (a sweep has no more runs to share).
 fn shard(text: &str) -> Result<(usize, usize), Failure> {
     let bad = || Failure::Input(format!("--shard: {text:?} must be i/n with 0 <= i < n"));
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
     if n == 0 || i >= n {
         return Err(bad());
+    }
+    if n > MAX_RUNS {
+        return Err(Failure::Input(format!(
+            "--shard: {text:?}: {n} shards is more than the limit of {MAX_RUNS} (the most runs a sweep may hold)"
+        )));
     }
     Ok((i, n))
 }
@@ -150,12 +158,52 @@ enum Step {
     Index(usize),
 }
 
+/// A sweep file read and checked: the file, its experiment, its cells, and the most memory a
+/// run of a cell is estimated to take.
+struct Checked {
+    file: SweepFile,
+    base: ExperimentConfig,
+    cells: Vec<Vec<usize>>,
+    memory_bytes: f64,
+}
+
 impl SweepFile {
-    /// Reads and checks a sweep file: seeds in order, a non-empty grid of non-empty axes, and
-    /// every cell a valid experiment.
-    fn read(path: &Path) -> Result<(Self, ExperimentConfig, Vec<Vec<usize>>), Failure> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+    /// Checks the grid's size before any cell is made: seeds in order, axes of at least one
+    /// field and one value, and at most [`MAX_RUNS`] runs (cells times seeds). `path` names the
+    /// file in messages. The number of runs.
+    fn check_size(&self, path: &Path) -> Result<u64, Failure> {
+        if self.seeds.0 > self.seeds.1 {
+            return Err(Failure::Input(format!(
+                "{}: seeds: {:?} is not in order",
+                path.display(),
+                self.seeds
+            )));
+        }
+        for (k, axis) in self.grid.iter().enumerate() {
+            if axis.fields.is_empty() || axis.values.is_empty() {
+                return Err(Failure::Input(format!(
+                    "{}: grid[{k}] needs at least one field and one value",
+                    path.display()
+                )));
+            }
+        }
+        let cells = self.grid.iter().fold(1u64, |n, axis| n.saturating_mul(axis.values.len() as u64));
+        let seeds = (self.seeds.1 - self.seeds.0).saturating_add(1);
+        let runs = cells.saturating_mul(seeds);
+        if runs > MAX_RUNS as u64 {
+            let field = if seeds > MAX_RUNS as u64 { "seeds" } else { "grid" };
+            return Err(Failure::Input(format!(
+                "{}: {field}: {cells} cells x {seeds} seeds is more than the limit of {MAX_RUNS} runs",
+                path.display(),
+            )));
+        }
+        Ok(runs)
+    }
+
+    /// Reads and checks a sweep file: as [`SweepFile::check_size`], and every cell a valid
+    /// experiment. A file larger than [`MAX_SWEEP_FILE_BYTES`] is not read.
+    fn read(path: &Path) -> Result<Checked, Failure> {
+        let text = crate::report::read_at_most(path, MAX_SWEEP_FILE_BYTES)?;
         let file: Self = ron::from_str(&text).map_err(|e| {
             Failure::Input(format!(
                 "{}:{}:{}: {}",
@@ -165,41 +213,23 @@ impl SweepFile {
                 e.code
             ))
         })?;
-        if file.seeds.0 > file.seeds.1 {
-            return Err(Failure::Input(format!(
-                "{}: seeds: {:?} is not in order",
-                path.display(),
-                file.seeds
-            )));
-        }
-        for (k, axis) in file.grid.iter().enumerate() {
-            if axis.fields.is_empty() || axis.values.is_empty() {
-                return Err(Failure::Input(format!(
-                    "{}: grid[{k}] needs at least one field and one value",
-                    path.display()
-                )));
-            }
-        }
-        let base = ExperimentConfig::read(&file.config).map_err(|e| Failure::Input(e.to_string()))?;
+        file.check_size(path)?;
+        let base = crate::report::read::read_config(&file.config)?;
         let cells = cells(&file.grid);
-        let seeds = (file.seeds.1 - file.seeds.0).saturating_add(1);
-        if (cells.len() as u64).saturating_mul(seeds) > MAX_RUNS as u64 {
-            return Err(Failure::Input(format!(
-                "{}: {} cells x {seeds} seeds is more than {MAX_RUNS} runs",
-                path.display(),
-                cells.len()
-            )));
-        }
-        // Every cell checked before anything runs.
+        // Every cell checked (each run within the default budget) before anything runs.
+        let mut memory_bytes: f64 = 0.0;
         for c in &cells {
             let config = file
                 .cell_config(&base, c, file.seeds.0)
                 .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-            config.check().map_err(|e| {
+            let experiment = config.check().map_err(|e| {
                 Failure::Input(format!("{}: {}", path.display(), LoadError::checked(&file.config, e)))
             })?;
+            let config = experiment.config();
+            let cost = experiment::limits::estimate(config, config.task.input_dim(), config.task.joints());
+            memory_bytes = memory_bytes.max(cost.memory_bytes);
         }
-        Ok((file, base, cells))
+        Ok(Checked { file, base, cells, memory_bytes })
     }
 
     /// The experiment of a cell and a seed.
@@ -264,12 +294,32 @@ fn figures(report: &experiment::RunReport) -> BTreeMap<String, f64> {
 
 impl Sweep {
     pub fn run(&self) -> Result<(), Failure> {
-        let (file, base, cells) = SweepFile::read(&self.file)?;
-        let (part, parts) = self.shard.as_deref().map_or(Ok((0, 1)), shard)?;
-        if self.jobs == Some(0) {
-            return Err(Failure::Input("--jobs: must be at least 1".into()));
+        if let Some(jobs) = self.jobs {
+            experiment::limits::check_threads("--jobs", jobs).map_err(|e| Failure::Input(e.to_string()))?;
         }
-        let jobs = self.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let (part, parts) = self.shard.as_deref().map_or(Ok((0, 1)), shard)?;
+        let Checked { file, base, cells, memory_bytes } = SweepFile::read(&self.file)?;
+        let all: Vec<(usize, u64)> =
+            (0..cells.len()).flat_map(|c| (file.seeds.0..=file.seeds.1).map(move |s| (c, s))).collect();
+        let mine: Vec<(usize, u64)> =
+            all.iter().enumerate().filter(|(j, _)| j % parts == part).map(|(_, &r)| r).collect();
+        // The runs at a time share the memory one experiment may take: the default is as many
+        // as fit (at least one), more are refused.
+        let fit = (experiment::limits::MAX_MEMORY_BYTES / memory_bytes.max(1.0)).floor().max(1.0) as usize;
+        let jobs = match self.jobs {
+            Some(jobs) if jobs.min(mine.len()) > fit => {
+                let gib = |bytes: f64| bytes / 1024f64.powi(3);
+                return Err(Failure::Input(format!(
+                    "--jobs: {} runs at a time are estimated to need {:.3} GiB (up to {:.3} GiB a run), more than the limit of {:.0} GiB; at most {fit} fit",
+                    jobs.min(mine.len()),
+                    gib(jobs.min(mine.len()) as f64 * memory_bytes),
+                    gib(memory_bytes),
+                    gib(experiment::limits::MAX_MEMORY_BYTES)
+                )));
+            }
+            Some(jobs) => jobs,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()).min(fit),
+        };
         let stem = self.file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         let out = self.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/sweep-{stem}")));
         let runs_dir = out.join("runs");
@@ -277,10 +327,6 @@ impl Sweep {
             .map_err(|e| Failure::Other(format!("{}: {e}", runs_dir.display())))?;
         let sweep_text = serde_json::to_string_pretty(&file).map_err(|e| Failure::Other(e.to_string()))?;
         write_atomic(&out.join("sweep.json"), sweep_text.as_bytes())?;
-        let all: Vec<(usize, u64)> =
-            (0..cells.len()).flat_map(|c| (file.seeds.0..=file.seeds.1).map(move |s| (c, s))).collect();
-        let mine: Vec<(usize, u64)> =
-            all.iter().enumerate().filter(|(j, _)| j % parts == part).map(|(_, &r)| r).collect();
         eprintln!(
             "sweep {}: {} cells x {} seeds = {} runs; this shard {part}/{parts}: {} runs on {jobs} workers",
             self.file.display(),

@@ -6,10 +6,12 @@ use grasp::{GraspStrategy, SpecialEnd, World};
 use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
 
 use crate::limits::{
-    Budget, MAX_APPROACH_MOVES, MAX_CORRECTIONS, MAX_NAME_LEN, MAX_REPORTED_CORRECTIONS, MAX_SNAPSHOTS,
-    MAX_TEST_CYLINDERS, check_cost,
+    Budget, MAX_APPROACH_MOVES, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
 };
 use crate::{ExperimentConfig, Task, Training};
+
+mod arm;
+use arm::{check_effector_seen, check_reach};
 
 /// The controller's checked config, of the task's dimensions.
 #[derive(Clone, Debug, PartialEq)]
@@ -199,19 +201,8 @@ impl ExperimentConfig {
                 format!("{} is more than the limit of {MAX_TEST_CYLINDERS}", e.cylinders),
             ));
         }
-        if e.corrections > MAX_CORRECTIONS {
-            return Err(ConfigError::new(
-                "evaluation.corrections",
-                format!("{} is more than the limit of {MAX_CORRECTIONS}", e.corrections),
-            ));
-        }
-        if e.corrections == 0 {
-            return Err(ConfigError::new(
-                "evaluation.corrections",
-                "must be at least 1 (the error is measured after a corrective move)",
-            ));
-        }
-        check_report_corrections(&e.report_corrections)?;
+        crate::limits::check_corrections("evaluation.corrections", e.corrections)?;
+        crate::limits::check_reported_corrections("evaluation.report_corrections", &e.report_corrections)?;
         if let Some(r) = l.remedy {
             if !(r.rise.is_finite() && r.rise > 1.0) {
                 return Err(ConfigError::new(
@@ -282,33 +273,6 @@ impl ExperimentConfig {
     }
 }
 
-/// The numbers of corrective moves to report: at most [`MAX_REPORTED_CORRECTIONS`] of them,
-/// increasing, from 1 to [`MAX_CORRECTIONS`].
-fn check_report_corrections(ks: &[usize]) -> Result<(), ConfigError> {
-    let field = "evaluation.report_corrections";
-    if ks.len() > MAX_REPORTED_CORRECTIONS {
-        return Err(ConfigError::new(
-            field,
-            format!("{} entries; at most {MAX_REPORTED_CORRECTIONS}", ks.len()),
-        ));
-    }
-    for (i, &k) in ks.iter().enumerate() {
-        if k == 0 || k > MAX_CORRECTIONS {
-            return Err(ConfigError::new(
-                format!("{field}[{i}]"),
-                format!("{k} must be in [1, {MAX_CORRECTIONS}]"),
-            ));
-        }
-        if i > 0 && k <= ks[i - 1] {
-            return Err(ConfigError::new(
-                format!("{field}[{i}]"),
-                format!("{k} does not follow {} in increasing order", ks[i - 1]),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// A name becomes a folder name: 1 to [`MAX_NAME_LEN`] letters, digits, `_`, `-` and `.`, not
 /// starting with `.`.
 fn check_name(name: &str) -> Result<(), ConfigError> {
@@ -344,88 +308,6 @@ fn check_layout(config: &ExperimentConfig) -> Result<(), ConfigError> {
                 format!(
                     "slice {}..{} mixes the position part 0..4 and the orientation part 4..8 of the signal (only the whole signal 0..8 may take both)",
                     r.start, r.end
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// The cameras must see the arm's end effector (the gripper's lights, or the wrist) in the
-/// initial posture: every training move starts from the outputs made from it, and an arm the
-/// cameras cannot see learns nothing (the run would end with a thousand moves in a row unseen).
-fn check_effector_seen(config: &ExperimentConfig, world: &World) -> Result<(), ConfigError> {
-    use local_linear_map::Plant as _;
-    let posture = &config.learner.initial_posture;
-    // The check of the controller has already refused a posture of the wrong length.
-    let mut rng = <rand::rngs::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
-    let seen = match config.task {
-        Task::Gripper => {
-            let plant = grasp::GripperPlant::new(world, config.learner.slide, grasp::EndRule::Book);
-            plant
-                .effector_signal(
-                    &nalgebra::SVector::<f64, 5>::from_iterator(posture.iter().copied()),
-                    &mut rng,
-                )
-                .map(|_| ())
-        }
-        Task::Wrist => {
-            let plant = grasp::WristPlant { arm: world.wrist_arm(), rig: world.rig() };
-            plant
-                .effector_signal(
-                    &nalgebra::SVector::<f64, 3>::from_iterator(posture.iter().copied()),
-                    &mut rng,
-                )
-                .map(|_| ())
-        }
-    };
-    seen.map_err(|e| {
-        ConfigError::new(
-            "learner.initial_posture",
-            format!(
-                "the cameras cannot see the arm's end effector in this posture ({e}): an arm they cannot see learns nothing"
-            ),
-        )
-    })
-}
-
-/// With the gripper, the wrist lies `centre_offset + slide` from the controlled point: for every
-/// workspace corner some wrist position that far from it must lie within the arm's reach (a
-/// workspace inside the arm's minimum reach, or beyond its maximum, cannot be grasped in any
-/// orientation).
-fn check_reach(world: &grasp::WorldConfig, slide: f64) -> Result<(), ConfigError> {
-    let links = &world.links;
-    let offset = world.gripper.centre_offset + slide;
-    if offset >= links.max_reach() {
-        return Err(ConfigError::new(
-            "learner.slide",
-            format!(
-                "{} plus the gripper offset {} reaches past the arm's reach {}",
-                slide,
-                world.gripper.centre_offset,
-                links.max_reach()
-            ),
-        ));
-    }
-    // The farthest point of the box from the shoulder is a corner; the nearest is the shoulder
-    // clamped into the box (the shoulder itself if the box holds it).
-    let (lo, hi, s) = (world.workspace.min, world.workspace.max, links.shoulder);
-    let nearest = nalgebra::Point3::new(s.x.clamp(lo.x, hi.x), s.y.clamp(lo.y, hi.y), s.z.clamp(lo.z, hi.z));
-    let points = world.workspace.corners().map(|c| ("corner", c));
-    for (what, p) in points.into_iter().chain([("point", nearest)]) {
-        let d = (p - links.shoulder).norm();
-        if d - offset > links.max_reach() || d + offset < links.min_reach() {
-            let side =
-                if d + offset < links.min_reach() { "inside the arm's minimum" } else { "beyond the arm's" };
-            return Err(ConfigError::new(
-                "world.workspace",
-                format!(
-                    "{what} ({}, {}, {}) at distance {d} from the shoulder lies {side} reach: with the wrist {offset} from the gripper's controlled point (offset plus slide) no orientation brings the wrist within the arm's reach [{}, {}]",
-                    p.x,
-                    p.y,
-                    p.z,
-                    links.min_reach(),
-                    links.max_reach()
                 ),
             ));
         }

@@ -364,25 +364,18 @@ pub(crate) fn summarise<const IN: usize, const OUT: usize>(
 /// learners saved by runs that did not report them.
 ///
 /// # Errors
-/// If `ks` is not increasing from 1 or has more than 16 entries, or the calibration fails.
+/// [`crate::RunError::Options`] at `corrections` if `ks` is not as
+/// [`crate::limits::check_corrections_list`] requires (1 to 16 increasing numbers, each from 1 to
+/// [`crate::limits::MAX_CORRECTIONS`]); and if the calibration fails.
 pub fn corrections_errors(
     experiment: &Experiment,
     learner: &Learner<8, 5>,
     ks: &[usize],
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<CorrectionsError>, crate::RunError> {
+    crate::limits::check_corrections_list("corrections", ks).map_err(crate::RunError::Options)?;
     let mut evaluation = experiment.config().evaluation.clone();
     evaluation.report_corrections = ks.to_vec();
-    if ks.is_empty()
-        || ks.len() > MAX_REPORTED_CORRECTIONS
-        || ks[0] == 0
-        || ks.windows(2).any(|w| w[1] <= w[0])
-    {
-        return Err(crate::RunError::Options(local_linear_map::ConfigError::new(
-            "corrections",
-            format!("{ks:?} must be 1 to {MAX_REPORTED_CORRECTIONS} increasing numbers from 1"),
-        )));
-    }
     let (rule, _) = crate::special_end::special_end_rule(experiment)?;
     let world = experiment.world();
     let plant = grasp::GripperPlant::new(world, experiment.config().learner.slide, rule);

@@ -63,17 +63,38 @@ impl ExperimentConfig {
         })
     }
 
-    /// Reads and parses an experiment file, unchecked.
+    /// Reads and parses an experiment file, unchecked. Only a regular file of at most
+    /// [`MAX_CONFIG_FILE_BYTES`](crate::limits::MAX_CONFIG_FILE_BYTES) is read (a pipe or a
+    /// device could block or never end), and no more than that of one that grows meanwhile.
     ///
     /// # Errors
-    /// If the file cannot be read, and as [`ExperimentConfig::parse`].
+    /// If the file cannot be read, is not a regular file or is too large, and as
+    /// [`ExperimentConfig::parse`].
     pub fn read(path: &Path) -> Result<Self, LoadError> {
-        let text = std::fs::read_to_string(path).map_err(|e| LoadError {
-            path: path.to_owned(),
-            position: None,
-            field: None,
-            message: e.to_string(),
-        })?;
+        use std::io::Read as _;
+        let max = crate::limits::MAX_CONFIG_FILE_BYTES;
+        let fail =
+            |message: String| LoadError { path: path.to_owned(), position: None, field: None, message };
+        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(fail("not a regular file".into()));
+        }
+        if meta.len() > max {
+            return Err(fail(format!(
+                "{} bytes is more than the limit of {max} bytes an experiment file may hold",
+                meta.len()
+            )));
+        }
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(max + 1).read_to_end(&mut bytes))
+            .map_err(|e| fail(e.to_string()))?;
+        if bytes.len() as u64 > max {
+            return Err(fail(format!(
+                "holds more than the limit of {max} bytes an experiment file may hold"
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))?;
         Self::parse(&text, path)
     }
 }

@@ -135,9 +135,8 @@ pub enum Event<'a> {
     Step(usize, usize),
     /// A test finished.
     Evaluated(&'a Evaluation),
-    /// A checkpoint: of the start, as soon as a run from the initial state or a learned one
-    /// begins training (so that a run killed at any later point can be resumed), then after
-    /// every [`RunOptions::checkpoint_every`] steps.
+    /// A checkpoint: of the start as training begins (a run killed later can be resumed),
+    /// then after every [`RunOptions::checkpoint_every`] steps.
     Checkpoint(&'a Checkpoint),
     /// Training is done and a later phase is under way: its name, the units of work done and
     /// the units in all (grasps, or the direct approach's training steps), asked before each.

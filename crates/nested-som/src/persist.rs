@@ -48,14 +48,31 @@ impl TryFrom<SavedNestedSom> for NestedSom {
                 format!("{} is not the supported version {FORMAT_VERSION}", saved.format_version),
             ));
         }
-        let mut som = NestedSom::new(&saved.spec)?;
-        som.set_cutoff(saved.cutoff)?;
-        if saved.weights.len() != som.depth() {
+        if saved.weights.len() != saved.spec.levels.len() {
             return Err(SpecError::new(
                 "weights",
-                format!("{} levels of weights for {} levels", saved.weights.len(), som.depth()),
+                format!("{} levels of weights for {} levels", saved.weights.len(), saved.spec.levels.len()),
             ));
         }
+        // The map is built only if the weights read are as many as the spec asks for: a spec of
+        // a trillion units in a small file is refused before anything is allocated for it.
+        let mut nodes = Some(1_usize);
+        for (k, (level, w)) in saved.spec.levels.iter().zip(&saved.weights).enumerate() {
+            nodes = level.shape.iter().try_fold(nodes, |n, &side| n?.checked_mul(side).map(Some)).flatten();
+            let width = level.input.end.saturating_sub(level.input.start);
+            let expected = nodes.and_then(|n| n.checked_mul(width));
+            if expected != Some(w.len()) {
+                return Err(SpecError::new(
+                    format!("weights[{k}]"),
+                    match expected {
+                        Some(e) => format!("{} values, expected {e}", w.len()),
+                        None => format!("{} values, and the spec's units overflow a count", w.len()),
+                    },
+                ));
+            }
+        }
+        let mut som = NestedSom::new(&saved.spec)?;
+        som.set_cutoff(saved.cutoff)?;
         for (k, (level, w)) in som.levels.iter_mut().zip(saved.weights).enumerate() {
             if w.len() != level.weights.len() {
                 return Err(SpecError::new(

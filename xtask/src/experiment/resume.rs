@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use experiment::Checkpoint;
+use experiment::limits::{Budget, check_threads};
+use experiment::{Checkpoint, ConfigError, StoredOptions};
 
 use super::{Begin, CHECKPOINT_FILE, Common};
 use crate::Failure;
@@ -29,15 +30,122 @@ impl Resume {
             );
             return Ok(());
         }
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        // No checkpoint a checked experiment writes is larger: a larger one is not read.
+        let text = crate::report::read_at_most(&path, experiment::limits::MAX_STATE_FILE_BYTES)?;
         let checkpoint: Checkpoint = serde_json::from_str(&text)
             .map_err(|e| Failure::Input(format!("{}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
-        let checked = checkpoint.check().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        drop(text);
+        let in_file = |e: ConfigError| Failure::Input(format!("{}: {e}", path.display()));
+        // The options it keeps, the budget among them, are bounded as the command line's are
+        // before the config is checked within that budget, as a config file's is.
+        let budget = match &checkpoint.options {
+            Some(o) => check_stored(o).map_err(in_file)?,
+            None => Budget::default(),
+        };
+        let checked = checkpoint.check().map_err(in_file)?;
+        let stored = checked.checkpoint().options.clone();
+        self.common.check(
+            checked.experiment(),
+            stored.as_ref(),
+            checked.checkpoint().learner.step,
+            budget,
+        )?;
         let experiment = checked.experiment().clone();
         let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
-        let budget =
-            checked.checkpoint().options.as_ref().map_or(experiment::limits::MAX_SECONDS, |o| o.time_budget);
-        self.common.execute(claim, &self.dir, &experiment, Begin::Resume(Box::new(checked)), budget)
+        self.common.execute(claim, &self.dir, &experiment, Begin::Resume(Box::new(checked)), budget.seconds)
+    }
+}
+
+/// Checks the options a checkpoint keeps as the command line's are checked (a checkpoint may
+/// have been edited by hand): the threads, the checkpoints' interval, the time budget (returned)
+/// and the wall time so far.
+///
+/// # Errors
+/// At the field under `options`.
+fn check_stored(options: &StoredOptions) -> Result<Budget, ConfigError> {
+    check_threads("options.threads", options.threads)?;
+    if options.checkpoint_every == Some(0) {
+        return Err(ConfigError::new("options.checkpoint_every", "must be at least 1"));
+    }
+    if !(options.elapsed_s.is_finite() && options.elapsed_s >= 0.0) {
+        return Err(ConfigError::new(
+            "options.elapsed_s",
+            format!("{} must be finite and not negative", options.elapsed_s),
+        ));
+    }
+    Budget::new("options.time_budget", options.time_budget)
+}
+
+#[cfg(test)]
+mod tests {
+    use experiment::{Control, Event, ExperimentConfig, Outcome, RunOptions};
+
+    use super::*;
+
+    /// A checkpoint of chapter 12 shortened to 200 steps, stopped after its first step.
+    fn stopped() -> Checkpoint {
+        let mut config = ExperimentConfig::chapter12();
+        config.steps = 200;
+        config.figures.snapshots = vec![0];
+        let experiment = config.check().expect("checks");
+        let options = RunOptions { threads: 1, checkpoint_every: None };
+        let stop = &mut |e: Event<'_>| match e {
+            Event::Step(..) => Control::Stop,
+            _ => Control::Continue,
+        };
+        match experiment::run_with_options(&experiment, &options, stop).expect("runs") {
+            Outcome::Stopped(cp) => *cp,
+            Outcome::Finished(_) => unreachable!("stopped after the first step"),
+        }
+    }
+
+    #[test]
+    fn a_checkpoint_edited_and_sealed_again_is_checked_within_a_bounded_budget() {
+        let dir = std::env::temp_dir().join(format!("visuomotor-resume-sealed-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let cp = stopped();
+        let options = StoredOptions {
+            threads: 1,
+            checkpoint_every: None,
+            no_figures: true,
+            png: None,
+            time_budget: 60.0,
+            elapsed_s: 0.0,
+        };
+        let resume = |cp: Checkpoint| {
+            let text = serde_json::to_string(&cp.sealed()).unwrap();
+            std::fs::write(dir.join(CHECKPOINT_FILE), &text).unwrap();
+            let common = Common {
+                no_figures: true,
+                png: None,
+                threads: None,
+                checkpoint_every: None,
+                stop_at_step: None,
+                stop_at_phase: false,
+            };
+            let result = Resume { dir: dir.clone(), common }.run();
+            let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+            assert_eq!(names, [CHECKPOINT_FILE], "nothing written");
+            assert_eq!(std::fs::read_to_string(dir.join(CHECKPOINT_FILE)).unwrap(), text);
+            match result {
+                Err(Failure::Input(m)) => m,
+                other => panic!("not refused: {other:?}"),
+            }
+        };
+        // A budget past the limit, sealed as a run would seal it.
+        let huge = StoredOptions { time_budget: 1e300, ..options.clone() };
+        let m = resume(Checkpoint { options: Some(huge), ..cp.clone() });
+        assert!(m.contains("checkpoint.json: options.time_budget: 1.000e300 is more than the limit"), "{m}");
+        // A config whose steps the budget cannot hold.
+        let mut long = Checkpoint { options: Some(options.clone()), ..cp.clone() };
+        long.config.steps = 100_000_000;
+        let m = resume(long);
+        assert!(m.contains("checkpoint.json: config.steps: the experiment is estimated to take"), "{m}");
+        // As many threads as a million.
+        let threads = StoredOptions { threads: 1_000_000, ..options };
+        let m = resume(Checkpoint { options: Some(threads), ..cp });
+        assert!(m.contains("checkpoint.json: options.threads: 1000000 is more than the limit of 256"), "{m}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

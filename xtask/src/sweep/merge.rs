@@ -19,14 +19,26 @@ impl Merge {
     }
 }
 
+/// The largest `sweep.json` read (a sweep file's JSON text, which is at most
+/// `MAX_SWEEP_FILE_BYTES` as RON).
+const MAX_SWEEP_JSON_BYTES: u64 = 16 << 20;
+/// The largest `runs/cellC-seedS.json` read (a run writes some hundred bytes).
+const MAX_RUN_FILE_BYTES: u64 = 1 << 20;
+/// The most the run files of one merge may hold together.
+const MAX_RUN_FILES_BYTES: u64 = 1 << 30;
+/// The most final figures a run may name (a run names some tens).
+const MAX_FIGURES: usize = 256;
+
 /// Gathers the runs of `dirs` (one sweep's shards) into `out/sweep.csv` and `out/sweep.json`.
+/// Every file is bounded: in size before it is read, the sweep in runs as a sweep file is, each
+/// run in its cell, seed and figures.
 pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let mut sweep: Option<SweepFile> = None;
     let mut runs: BTreeMap<(usize, u64), RunResult> = BTreeMap::new();
+    let mut read_bytes = 0u64;
     for dir in dirs {
         let path = dir.join("sweep.json");
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        let text = crate::report::read_at_most(&path, MAX_SWEEP_JSON_BYTES)?;
         let this: SweepFile =
             serde_json::from_str(&text).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         if sweep.as_ref().is_some_and(|s| *s != this) {
@@ -36,19 +48,56 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
                 dirs[0].display()
             )));
         }
+        let expected = this.check_size(&path)?;
+        let (cells, first, last) = (cells(&this.grid).len(), this.seeds.0, this.seeds.1);
         sweep = Some(this);
         let runs_dir = dir.join("runs");
         let entries = std::fs::read_dir(&runs_dir)
             .map_err(|e| Failure::Input(format!("{}: {e}", runs_dir.display())))?;
+        // The names first: a folder of more run files than the sweep has runs is refused before
+        // any is read.
+        let mut files = Vec::new();
         for entry in entries {
-            let p = entry.map_err(|e| Failure::Input(e.to_string()))?.path();
+            let p = entry.map_err(|e| Failure::Input(format!("{}: {e}", runs_dir.display())))?.path();
             if p.extension().is_none_or(|x| x != "json") {
                 continue;
             }
-            let text =
-                std::fs::read_to_string(&p).map_err(|e| Failure::Input(format!("{}: {e}", p.display())))?;
+            if files.len() as u64 >= expected {
+                return Err(Failure::Input(format!(
+                    "{}: more run files than the sweep's {expected} runs",
+                    runs_dir.display()
+                )));
+            }
+            files.push(p);
+        }
+        files.sort();
+        for p in files {
+            let text = crate::report::read_at_most(&p, MAX_RUN_FILE_BYTES)?;
+            read_bytes += text.len() as u64;
+            if read_bytes > MAX_RUN_FILES_BYTES {
+                return Err(Failure::Input(format!(
+                    "{}: the run files of the folders given hold more than the limit of {} bytes together",
+                    p.display(),
+                    MAX_RUN_FILES_BYTES
+                )));
+            }
             let r: RunResult =
                 serde_json::from_str(&text).map_err(|e| Failure::Input(format!("{}: {e}", p.display())))?;
+            if r.cell >= cells || !(first..=last).contains(&r.seed) {
+                return Err(Failure::Input(format!(
+                    "{}: cell {} seed {} is not a run of the sweep's {cells} cells and seeds {first} to {last}",
+                    p.display(),
+                    r.cell,
+                    r.seed
+                )));
+            }
+            if r.figures.len() > MAX_FIGURES {
+                return Err(Failure::Input(format!(
+                    "{}: figures: {} is more than the limit of {MAX_FIGURES}",
+                    p.display(),
+                    r.figures.len()
+                )));
+            }
             runs.insert((r.cell, r.seed), r);
         }
     }
@@ -68,6 +117,12 @@ pub(super) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         n.dedup();
         n
     };
+    if names.len() > MAX_FIGURES {
+        return Err(Failure::Input(format!(
+            "the runs name {} final figures together, more than the limit of {MAX_FIGURES}",
+            names.len()
+        )));
+    }
     let mut csv = String::from("cell,settings,runs");
     for n in &names {
         let _ = write!(csv, ",{n}_mean,{n}_sd,{n}_min,{n}_max");

@@ -80,11 +80,16 @@ fn interrupted_run_resumes(signal: nix::sys::signal::Signal, code: i32) {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // The first periodic checkpoint shows the run (and its Ctrl-C handler) is under way.
+    // The first periodic checkpoint (after the start's, at step 0) shows the run (and its
+    // Ctrl-C handler) is under way.
     let first = Path::new(&out).join("checkpoint.json");
     let started = std::time::Instant::now();
-    while !first.exists() {
-        assert!(started.elapsed().as_secs() < 60, "no checkpoint within a minute");
+    let step_of = |path: &Path| -> Option<u64> {
+        let cp: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+        cp["learner"]["step"].as_u64()
+    };
+    while step_of(&first).is_none_or(|step| step == 0) {
+        assert!(started.elapsed().as_secs() < 60, "no periodic checkpoint within a minute");
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     let pid = nix::unistd::Pid::from_raw(i32::try_from(child.id()).unwrap());

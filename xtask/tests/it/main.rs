@@ -1,7 +1,9 @@
 //! The command line, tested as a user runs it: runs, interrupts and resumes, hostile input.
 
+mod arguments;
 mod hostile;
 mod interrupts;
+mod kills;
 mod report;
 mod runs;
 

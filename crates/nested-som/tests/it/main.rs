@@ -280,6 +280,20 @@ fn save_and_load_round_trip_exactly() {
 }
 
 #[test]
+fn a_saved_map_whose_spec_asks_for_more_units_than_its_weights_is_refused_before_it_is_built() {
+    let som = random_map(&chapter12(), 3);
+    let text = ron::to_string(&som).unwrap();
+    // The top lattice's 4 x 7 x 2 made 10^6 x 10^6 x 10^6 (units that would not fit in memory),
+    // and 10^10 x 10^10 (a count that overflows): refused at once, naming the weights.
+    for huge in ["shape:[1000000,1000000,1000000]", "shape:[10000000000,10000000000]"] {
+        let hostile = text.replacen("shape:[4,7,2]", huge, 1);
+        assert_ne!(hostile, text, "the saved text holds the top shape");
+        let err = ron::from_str::<NestedSom>(&hostile).unwrap_err().to_string();
+        assert!(err.contains("weights[0]"), "{err}");
+    }
+}
+
+#[test]
 fn bad_specs_name_the_field() {
     let check = |spec: HierarchySpec, path: &str| {
         let err: SpecError = NestedSom::new(&spec).unwrap_err();
