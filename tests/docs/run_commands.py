@@ -12,7 +12,12 @@
    A long command may give its short form in its comment, "(shorter: ARGS)": the docs test
    runs it with ARGS in place of the options of the same names, and says so.
 
-    python3 tests/docs/run_commands.py [--links-only] [--keep DIR]
+    python3 tests/docs/run_commands.py [--links-only] [--keep DIR | --in-place]
+
+With --in-place the commands run in the repository itself, which must then be as a fresh clone
+leaves it: no tracked file changed, no untracked file (ignored build and results folders
+aside; CI's checkout is a fresh clone). Cargo then reuses what CI has built there: a clone at
+another path builds the workspace's own crates again (its packages are named by their path).
 
 Run from the repository's root; the clone shares its target folders (`pip install ./python`
 the one CI's Python stage builds in, `target/python`), so nothing is built twice. Every
@@ -140,16 +145,25 @@ def main():
     parser = argparse.ArgumentParser(description="Runs the docs' commands in a fresh clone.")
     parser.add_argument("--links-only", action="store_true")
     parser.add_argument("--keep", type=pathlib.Path, help="clone into this folder and keep it")
+    parser.add_argument("--in-place", action="store_true",
+                        help="run in the repository itself, which must be as a fresh clone leaves it")
     args = parser.parse_args()
     problems = check_links()
     for p in problems:
         print(f"problem: {p}")
     if args.links_only:
         sys.exit(1 if problems else 0)
-    with tempfile.TemporaryDirectory() as tmp:
-        clone = args.keep or pathlib.Path(tmp) / "clone"
-        subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
-        failures = run_all(clone)
+    if args.in_place:
+        changed = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain"],
+                                 capture_output=True, text=True, check=True).stdout
+        if changed.strip():
+            sys.exit(f"--in-place: the repository is not as a fresh clone leaves it:\n{changed}")
+        failures = run_all(ROOT)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            clone = args.keep or pathlib.Path(tmp) / "clone"
+            subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
+            failures = run_all(clone)
     for f in failures:
         print(f"failure: {f}")
     if problems or failures:

@@ -7,10 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use experiment::limits::{Budget, check_checkpoints, check_threads};
-use experiment::{
-    Checkpoint, Control, Event, Experiment, LoadError, Outcome, RunError, RunOptions, RunReport,
-    StoredOptions,
-};
+use experiment::{Control, Event, Experiment, LoadError, Outcome, RunError, RunOptions, StoredOptions};
 
 use crate::Failure;
 use crate::files::{Claim, ClaimMode, write_atomic};
@@ -63,10 +60,14 @@ pub(crate) enum Begin {
     Resume(Box<experiment::CheckedCheckpoint>),
     /// From another run's trained learner.
     State(Box<experiment::LearnerState>),
+    /// From the start again, as a run killed before its first checkpoint began.
+    Restart(Box<start::StartRecord>),
 }
 
 mod resume;
+mod start;
 pub use resume::Resume;
+use start::save_checkpoint;
 
 /// Options shared by `run` and `resume`.
 #[derive(Debug, clap::Args)]
@@ -206,6 +207,7 @@ impl Common {
         // A resumed run goes on with the options it was started with, unless given again.
         let resumed = match &from {
             Begin::Resume(c) => c.checkpoint().options.clone(),
+            Begin::Restart(r) => Some(r.options.clone()),
             _ => None,
         };
         let resumed = resumed.as_ref();
@@ -227,6 +229,12 @@ impl Common {
             time_budget,
             elapsed_s: earlier + start.elapsed().as_secs_f64(),
         };
+        // What the run starts with, for `resume` to start it again if it dies before its first
+        // checkpoint (a small file: the config and the options, and a `--from` state).
+        if let Begin::Fresh | Begin::State(_) = &from {
+            let state = if let Begin::State(s) = &from { Some((**s).clone()) } else { None };
+            start::StartRecord::new(config.clone(), stored(start), state).write(out)?;
+        }
         // SIGINT (Ctrl-C) and SIGTERM each raise a flag of their own; the run stops at the next
         // step with a checkpoint and exits with 128 plus the signal's number.
         let (sigint, sigterm) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
@@ -278,9 +286,17 @@ impl Common {
             Begin::Fresh => experiment::run_with_options(experiment, &options, &mut observer),
             Begin::Resume(cp) => experiment::resume(*cp, &options, &mut observer),
             Begin::State(state) => experiment::run_from_state(experiment, *state, &options, &mut observer),
+            Begin::Restart(record) => match record.from {
+                None => experiment::run_with_options(experiment, &options, &mut observer),
+                Some(state) => experiment::run_from_state(experiment, state, &options, &mut observer),
+            },
         };
         if kept_checkpoint.get() {
             claim.keep();
+        }
+        if outcome.is_err() {
+            // A run that failed is not started again by `resume`.
+            let _ = start::remove(out);
         }
         let outcome = outcome.map_err(|e| match e {
             RunError::Options(_) | RunError::State(_) => Failure::Input(e.to_string()),
@@ -344,6 +360,7 @@ impl Common {
                     std::fs::remove_file(&cp)
                         .map_err(|e| Failure::Other(format!("{}: {e}", cp.display())))?;
                 }
+                start::remove(out)?;
                 progress.end_line();
                 // The results on stdout, everything else on stderr.
                 for g in &report.grasps {
@@ -379,22 +396,4 @@ impl Common {
             }
         }
     }
-}
-
-/// Writes the checkpoint, sealed and with the run's options, and the metrics so far, each
-/// atomically.
-fn save_checkpoint(out: &Path, cp: &Checkpoint, options: StoredOptions) -> Result<(), Failure> {
-    let sealed = Checkpoint { options: Some(options), ..cp.clone() }.sealed();
-    let text = serde_json::to_string(&sealed).map_err(|e| Failure::Other(format!("checkpoint: {e}")))?;
-    write_atomic(&out.join(CHECKPOINT_FILE), text.as_bytes())?;
-    let partial = RunReport {
-        evaluations: cp.evaluations.clone(),
-        snapshots: Vec::new(),
-        skipped_steps: cp.skipped_steps,
-        grasps: Vec::new(),
-        learner: None,
-        special_end: None,
-        restarts: Vec::new(),
-    };
-    write_atomic(&out.join("metrics.csv"), experiment::metrics_csv(&partial).as_bytes())
 }

@@ -297,6 +297,12 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
     if dir.join("checkpoint.json").exists() {
         return refuse("holds the checkpoint of a stopped run (cargo xtask resume continues it)".into());
     }
+    if dir.join("start.json").exists() {
+        return refuse(
+            "holds a run that was killed before its first checkpoint (cargo xtask resume runs it again)"
+                .into(),
+        );
+    }
     let summary: Option<serde_json::Value> =
         crate::report::read::read_at_most(&dir.join("summary.json"), crate::report::MAX_SUMMARY_BYTES)
             .ok()
@@ -331,7 +337,7 @@ fn written_by_runs(file: &str) -> bool {
     let (stem, ext) = file.rsplit_once('.').unwrap_or((file, ""));
     match ext {
         "csv" | "json" | "html" | "svg" | "png" | "txt" => {
-            ["metrics", "summary", "learner", "report", "adaptation"].contains(&stem)
+            ["metrics", "summary", "learner", "report", "adaptation", "start"].contains(&stem)
                 || stem.starts_with("fig12_")
                 || stem == "analysis"
         }

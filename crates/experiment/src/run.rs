@@ -135,8 +135,7 @@ pub enum Event<'a> {
     Step(usize, usize),
     /// A test finished.
     Evaluated(&'a Evaluation),
-    /// A checkpoint: of the start as training begins (a run killed later can be resumed),
-    /// then after every [`RunOptions::checkpoint_every`] steps.
+    /// A checkpoint, offered every [`RunOptions::checkpoint_every`] steps.
     Checkpoint(&'a Checkpoint),
     /// Training is done and a later phase is under way: its name, the units of work done and
     /// the units in all (grasps, or the direct approach's training steps), asked before each.

@@ -92,7 +92,6 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
     // made the change yet.
     let mut now;
     let worlds = Arc::clone(&tests.worlds);
-    let resumed = matches!(from, Start::Checkpoint(_));
     let (mut learner, mut rng, mut report, mut unseen_in_a_row, mut detector) = match from {
         Start::Fresh => {
             now = 0;
@@ -160,13 +159,6 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
         options: None,
         seal: None,
     };
-    // A run that starts (from the initial state or a learned one) offers a checkpoint of its
-    // start at once: a process killed before its first periodic checkpoint (`kill -9`, the OOM
-    // killer) is then resumed from the start, to the same results, instead of being lost.
-    if !resumed {
-        tests.collect(&mut report, observer, true);
-        observer(Event::Checkpoint(&checkpoint(&learner, &rng, &report, unseen_in_a_row, detector).sealed()));
-    }
     while learner.step() < config.steps {
         let index = experiment.world_index_after(learner.step());
         if index != now {

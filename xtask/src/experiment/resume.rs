@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use experiment::limits::{Budget, check_threads};
 use experiment::{Checkpoint, ConfigError, StoredOptions};
 
+use super::start::{START_FILE, StartRecord};
 use super::{Begin, CHECKPOINT_FILE, Common};
 use crate::Failure;
 use crate::files::{Claim, ClaimMode};
@@ -22,6 +23,11 @@ pub struct Resume {
 impl Resume {
     pub fn run(&self) -> Result<(), Failure> {
         let path = self.dir.join(CHECKPOINT_FILE);
+        // A run killed before its first checkpoint starts again from its start record.
+        let record = if path.exists() { None } else { StartRecord::read(&self.dir)? };
+        if let Some(record) = record {
+            return self.restart(record);
+        }
         // A run that finished has nothing to resume: said, and not an error.
         if !path.exists() && self.dir.join("summary.json").is_file() {
             println!(
@@ -53,6 +59,26 @@ impl Resume {
         let experiment = checked.experiment().clone();
         let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
         self.common.execute(claim, &self.dir, &experiment, Begin::Resume(Box::new(checked)), budget.seconds)
+    }
+}
+
+impl Resume {
+    /// Runs again from the start what `record` says a run killed before its first checkpoint
+    /// began, with its options unless given others: the same results as if it had never died.
+    fn restart(&self, record: StartRecord) -> Result<(), Failure> {
+        let path = self.dir.join(START_FILE);
+        let in_file = |e: ConfigError| Failure::Input(format!("{}: {e}", path.display()));
+        let budget = check_stored(&record.options).map_err(in_file)?;
+        let experiment =
+            record.config.clone().check_within(budget).map_err(|e| in_file(e.under("config")))?;
+        let from_step = record.from.as_ref().map_or(0, |s| s.step);
+        self.common.check(&experiment, Some(&record.options), from_step, budget)?;
+        let claim = Claim::new(&self.dir, ClaimMode::Resume)?;
+        eprintln!(
+            "{}: killed before its first checkpoint: running it again from its start",
+            self.dir.display()
+        );
+        self.common.execute(claim, &self.dir, &experiment, Begin::Restart(Box::new(record)), budget.seconds)
     }
 }
 

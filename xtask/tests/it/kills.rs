@@ -1,5 +1,6 @@
 //! SIGKILL at random points of a run (training, a checkpoint being written, the grasp tests,
-//! the direct approach's training, the results being written; some resumed runs killed again),
+//! the direct approach's training, the results being written, the first moments before any
+//! checkpoint; some resumed runs killed again),
 //! then `resume` with no manual step: the same `metrics.csv`, byte for byte, as a run never
 //! killed. The lock a killed run held is released by the operating system, so nothing is left
 //! for a person to clean up.
@@ -112,6 +113,10 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
             points.push((every, (f64::from(i) + times.next_unit()) / f64::from(parts)));
         }
     }
+    // And two in the first moments of a run with no periodic checkpoint (before and while it
+    // trains: only its start record is on disk).
+    points.push((false, -0.1));
+    points.push((false, -0.7));
     for (i, &(every, fraction)) in points.iter().enumerate() {
         let out = tmp.path(&format!("k{i}"));
         let options: &[&str] = if every { &["--checkpoint-every", "2"] } else { &[] };
@@ -119,6 +124,8 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
         // A run that finishes before its kill is tried again, sooner.
         let mut delay = if every {
             length.mul_f64(0.97 * fraction)
+        } else if fraction < 0.0 {
+            training.mul_f64(-fraction)
         } else {
             let late = training.mul_f64(1.3);
             late + plain_length.saturating_sub(late).mul_f64(0.95 * fraction)
@@ -150,7 +157,7 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
             .and_then(|cp| cp["learner"]["step"].as_u64());
-        if (every && step == Some(398)) || (!every && delay > training.mul_f64(1.2)) {
+        if (every && step == Some(398)) || (!every && fraction > 0.0) {
             after_training += 1;
         } else {
             in_training += 1;

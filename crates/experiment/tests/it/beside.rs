@@ -70,7 +70,7 @@ fn checkpoints_beside_training_hold_every_test_so_far_and_resume_exactly() {
         })
         .unwrap();
     assert!(matches!(outcome, Outcome::Finished(_)));
-    assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), [0, 300, 600]);
+    assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), [300, 600]);
     for cp in &offered {
         let step = cp.learner.step;
         let so_far: Vec<_> = whole.evaluations.iter().filter(|e| e.step <= step).cloned().collect();
@@ -78,7 +78,7 @@ fn checkpoints_beside_training_hold_every_test_so_far_and_resume_exactly() {
     }
     let options = RunOptions { threads: 2, checkpoint_every: None };
     let Outcome::Finished(resumed) =
-        resume(offered[1].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap()
+        resume(offered[0].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap()
     else {
         panic!("the resumed run stopped")
     };

@@ -82,15 +82,11 @@ fn checkpoints_are_offered_on_schedule_and_resume_from_any() {
         })
         .unwrap(),
     );
-    // The start's checkpoint first: a run killed before its first periodic one resumes too.
-    assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), vec![0, 250, 500, 750]);
-    for from in [0, 2] {
-        let resumed = finished(
-            resume(offered[from].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap(),
-        );
-        assert_eq!(resumed.evaluations, whole.evaluations, "from step {}", offered[from].learner.step);
-        assert_eq!(resumed.learner, whole.learner);
-    }
+    assert_eq!(offered.iter().map(|cp| cp.learner.step).collect::<Vec<_>>(), vec![250, 500, 750]);
+    let resumed =
+        finished(resume(offered[1].clone().check().unwrap(), &options, &mut |_| Control::Continue).unwrap());
+    assert_eq!(resumed.evaluations, whole.evaluations);
+    assert_eq!(resumed.learner, whole.learner);
 }
 
 #[test]
