@@ -10,7 +10,9 @@
    given again, word for word, on a later page ran already (results are deterministic, and
    running a finished experiment again only replaces its results): it is named, not run twice.
    A long command may give its short form in its comment, "(shorter: ARGS)": the docs test
-   runs it with ARGS in place of the options of the same names, and says so.
+   runs it with ARGS in place of the options of the same names (or, for cargo's own
+   subcommands, added after the subcommand: `--profile test` builds a benchmark with what the
+   tests built), and says so.
 
     python3 tests/docs/run_commands.py [--links-only] [--keep DIR | --in-place]
 
@@ -91,11 +93,17 @@ def shortened(command, comment):
     if not m:
         return command
     words, short = shlex.split(command), shlex.split(m.group(1))
+    if len(short) % 2:
+        raise SystemExit(f"shorter form of {command!r}: options and values come in pairs")
     for i in range(0, len(short), 2):
         option, value = short[i], short[i + 1]
-        if option not in words:
+        if option in words:
+            words[words.index(option) + 1] = value
+        elif words[0] == "cargo" and words[1] != "xtask":
+            # An option of cargo's own subcommand (`cargo bench --profile test`).
+            words[2:2] = [option, value]
+        else:
             raise SystemExit(f"shorter form of {command!r}: {option} is not one of its options")
-        words[words.index(option) + 1] = value
     return shlex.join(words)
 
 
