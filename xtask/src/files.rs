@@ -308,6 +308,10 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok());
     let Some(summary) = summary else {
+        if holds_nothing(dir) {
+            // A run killed before it recorded its start left nothing worth keeping.
+            return Ok(true);
+        }
         return refuse("holds no finished run".into());
     };
     let (was_name, was_seed) = (summary["name"].as_str().unwrap_or("?"), summary["seed"].as_u64());
@@ -325,6 +329,17 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
         }
     }
     Ok(true)
+}
+
+/// Whether `dir` holds nothing but a lock file and killed writers' temporary files: what a
+/// run killed in the moment between taking its folder and recording its start leaves.
+pub fn holds_nothing(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.flatten().all(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name == LOCK_FILE || is_temporary(&name)
+        })
+    })
 }
 
 /// Whether a run (or `analyse`, into a run's folder) writes a file of this name; the lock is

@@ -62,7 +62,15 @@ pub struct Sweep {
     /// Runs at a time (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
+    /// The longest this sweep (or shard) may be estimated to take on its workers, in seconds
+    /// (each run's estimate is as pessimistic as `run`'s); raise it for large sweeps, or split
+    /// them with --shard.
+    #[arg(long, value_name = "SECONDS", default_value_t = SWEEP_SECONDS)]
+    time_budget: f64,
 }
+
+/// The default bound on a sweep's estimated time: an hour.
+const SWEEP_SECONDS: f64 = 3600.0;
 
 /// `cargo xtask merge DIR... --out DIR`.
 #[derive(Debug, clap::Args)]
@@ -165,6 +173,8 @@ struct Checked {
     base: ExperimentConfig,
     cells: Vec<Vec<usize>>,
     memory_bytes: f64,
+    /// The estimated seconds of a run of each cell.
+    seconds: Vec<f64>,
 }
 
 impl SweepFile {
@@ -218,6 +228,7 @@ impl SweepFile {
         let cells = cells(&file.grid);
         // Every cell checked (each run within the default budget) before anything runs.
         let mut memory_bytes: f64 = 0.0;
+        let mut seconds = Vec::with_capacity(cells.len());
         for c in &cells {
             let config = file
                 .cell_config(&base, c, file.seeds.0)
@@ -228,8 +239,9 @@ impl SweepFile {
             let config = experiment.config();
             let cost = experiment::limits::estimate(config, config.task.input_dim(), config.task.joints());
             memory_bytes = memory_bytes.max(cost.memory_bytes);
+            seconds.push(cost.seconds);
         }
-        Ok(Checked { file, base, cells, memory_bytes })
+        Ok(Checked { file, base, cells, memory_bytes, seconds })
     }
 
     /// The experiment of a cell and a seed.
@@ -298,7 +310,9 @@ impl Sweep {
             experiment::limits::check_threads("--jobs", jobs).map_err(|e| Failure::Input(e.to_string()))?;
         }
         let (part, parts) = self.shard.as_deref().map_or(Ok((0, 1)), shard)?;
-        let Checked { file, base, cells, memory_bytes } = SweepFile::read(&self.file)?;
+        let budget = experiment::limits::Budget::new("--time-budget", self.time_budget)
+            .map_err(|e| Failure::Input(e.to_string()))?;
+        let Checked { file, base, cells, memory_bytes, seconds } = SweepFile::read(&self.file)?;
         let all: Vec<(usize, u64)> =
             (0..cells.len()).flat_map(|c| (file.seeds.0..=file.seeds.1).map(move |s| (c, s))).collect();
         let mine: Vec<(usize, u64)> =
@@ -320,6 +334,16 @@ impl Sweep {
             Some(jobs) => jobs,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()).min(fit),
         };
+        // The whole shard's time, its runs shared among the workers.
+        let workers = jobs.min(mine.len()).max(1);
+        let total = mine.iter().map(|&(c, _)| seconds[c]).sum::<f64>() / workers as f64;
+        if total > budget.seconds {
+            return Err(Failure::Input(format!(
+                "--time-budget: {} runs on {workers} workers are estimated to take {total:.0} s, more than the budget of {} s; raise --time-budget, or split the sweep with --shard",
+                mine.len(),
+                budget.seconds
+            )));
+        }
         let stem = self.file.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         let out = self.out.clone().unwrap_or_else(|| PathBuf::from(format!("results/sweep-{stem}")));
         let runs_dir = out.join("runs");

@@ -28,6 +28,12 @@ impl Resume {
         if let Some(record) = record {
             return self.restart(record);
         }
+        if !path.exists() && self.dir.is_dir() && crate::files::holds_nothing(&self.dir) {
+            return Err(Failure::Input(format!(
+                "{}: the run was killed before it recorded its start (the folder holds nothing of it): nothing to resume; run it again (the folder is taken without --force)",
+                self.dir.display()
+            )));
+        }
         // A run that finished has nothing to resume: said, and not an error.
         if !path.exists() && self.dir.join("summary.json").is_file() {
             println!(

@@ -245,6 +245,10 @@ fn sweep_bounds_its_grid_seeds_shards_and_jobs_before_it_makes_a_cell() {
     sweep(&[&small, "--jobs", "0"], "--jobs: must be at least 1");
     sweep(&[&small, "--shard", "0/1000000000"], "--shard: \"0/1000000000\": 1000000000 shards is more than");
     sweep(&[&small, "--shard", "3/2"], "--shard: \"3/2\" must be i/n with 0 <= i < n");
+    // 90,000 runs (within the limit on runs): their time together is estimated, and refused.
+    let long = sweep_file(&tmp, "long.ron", "(1, 9000)", axis);
+    sweep(&[&long], "--time-budget: 90000 runs on");
+    sweep(&[&small, "--time-budget", "nan"], "--time-budget");
     let big = tmp.path("big.ron");
     sparse(Path::new(&big), 1 << 30);
     sweep(&[&big], &format!("{big}: 1073741824 bytes is more than the limit"));

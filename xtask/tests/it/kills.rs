@@ -103,6 +103,7 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
 
     let mut times = Times(0x9e37_79b9_7f4a_7c15);
     let (mut killed, mut in_training, mut after_training, mut mid_write, mut twice) = (0, 0, 0, 0, 0);
+    let mut unrecorded = 0;
     // Eight kills stratified over a run checkpointing every two steps (mostly training and
     // checkpoints being written; every fifth waits for a checkpoint's temporary file), then six
     // over the later phases of a run with only its start's checkpoint (the grasp tests, the
@@ -162,6 +163,18 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
         } else {
             in_training += 1;
         }
+        // Killed in the moment between taking its folder and recording its start, a run leaves
+        // nothing to resume: `resume` says so, and the run given again takes the folder.
+        if !dir.join("start.json").exists() && !dir.join("checkpoint.json").exists() {
+            let o = xtask(&["resume", &out]);
+            assert_eq!(o.status.code(), Some(2), "kill point {i}: {}", stderr(&o));
+            assert!(stderr(&o).contains("killed before it recorded its start"), "{}", stderr(&o));
+            let o = xtask(&[&RUN[..], &["1", "--out", &out], options].concat());
+            assert!(o.status.success(), "kill point {i}: run again: {}", stderr(&o));
+            assert_eq!(read(&out), read(&whole), "kill point {i}: run again: metrics differ");
+            unrecorded += 1;
+            continue;
+        }
         // Every third killed run is killed again while it resumes.
         if killed % 3 == 0 {
             let child = spawn(&["resume", &out]);
@@ -182,9 +195,14 @@ fn runs_killed_at_random_points_resume_to_the_same_metrics() {
         assert!(names.iter().all(|n| !n.ends_with(".tmp") && n != ".lock"), "kill point {i}: {names:?}");
     }
     eprintln!(
-        "{killed} runs killed ({in_training} in training, {after_training} after it, {mid_write} with a checkpoint half-written, {twice} killed again while resuming); runs of {length:?} (a checkpoint every two steps) and {plain_length:?} (training {training:?})"
+        "{killed} runs killed ({in_training} in training, {after_training} after it, {mid_write} with a checkpoint half-written, {twice} killed again while resuming, {unrecorded} before recording their start); runs of {length:?} (a checkpoint every two steps) and {plain_length:?} (training {training:?})"
     );
-    assert!(killed >= 10, "only {killed} of {} runs were killed before they finished", points.len());
+    assert!(
+        killed - unrecorded >= 10,
+        "only {} of {} runs were killed after recording their start",
+        killed - unrecorded,
+        points.len()
+    );
     assert!(after_training >= 3, "only {after_training} kills fell after training");
 }
 
@@ -213,4 +231,25 @@ fn a_live_run_still_holds_its_folder_and_a_dead_one_does_not() {
     // (it is still running, not refused, half a second later).
     let child = spawn(&["resume", &out]);
     assert!(kill_after(child, Duration::from_millis(500), Path::new(&out), false), "the resume ran");
+}
+
+#[test]
+fn a_folder_a_run_died_in_before_recording_its_start_is_said_so_and_taken_again() {
+    let tmp = TempDir::new("unrecorded");
+    let out = tmp.path("r");
+    // What a run killed between taking its folder and recording its start leaves.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(Path::new(&out).join(".lock"), "12345\n").unwrap();
+    std::fs::write(Path::new(&out).join(".start.json.12345.0.tmp"), "{\"format_vers").unwrap();
+    let o = xtask(&["resume", &out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("killed before it recorded its start"), "{}", stderr(&o));
+    let o = xtask(&["run", "configs/chapter12.ron", "--steps", "100", "--no-figures", "--out", &out]);
+    assert!(o.status.success(), "taken again without --force: {}", stderr(&o));
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp") && n != ".lock" && n != "start.json"), "{names:?}");
 }
