@@ -331,15 +331,17 @@ pub fn replaceable(dir: &Path, name: &str, seed: u64) -> Result<bool, Failure> {
     Ok(true)
 }
 
-/// Whether `dir` holds nothing but a lock file and killed writers' temporary files: what a
-/// run killed in the moment between taking its folder and recording its start leaves.
+/// Whether `dir` holds a lock file and nothing else but killed writers' temporary files: what a
+/// run killed in the moment between taking its folder and recording its start leaves (an empty
+/// folder is someone else's, and is kept).
 pub fn holds_nothing(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|entries| {
-        entries.flatten().all(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name == LOCK_FILE || is_temporary(&name)
+    dir.join(LOCK_FILE).is_file()
+        && std::fs::read_dir(dir).is_ok_and(|entries| {
+            entries.flatten().all(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                name == LOCK_FILE || is_temporary(&name)
+            })
         })
-    })
 }
 
 /// Whether a run (or `analyse`, into a run's folder) writes a file of this name; the lock is
