@@ -101,7 +101,8 @@ def test_training_releases_the_gil():
     t = threading.Thread(target=count)
     t.start()
     start = time.perf_counter()
-    som.train(X, 20_000)
+    # Long enough (some tenths of a second on a fast core) for the ticks to be counted.
+    som.train(X, 200_000)
     took = time.perf_counter() - start
     stop.set()
     t.join()
