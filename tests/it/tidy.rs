@@ -191,26 +191,26 @@ fn no_build_output_can_be_committed() {
         "python/tests/.pytest_cache/v/cache/nodeids",
         "results/chapter12-seed1/metrics.csv",
     ];
-    let out = std::process::Command::new("git")
-        .arg("-C")
-        .arg(&root)
-        .args(["check-ignore", "--no-index", "--"])
-        .args(built)
-        .output()
-        .expect("git runs");
-    let ignored = String::from_utf8_lossy(&out.stdout);
-    let ignored: Vec<&str> = ignored.lines().collect();
+    // The paths of `paths` that git ignores.
+    let ignored_of = |paths: &[&str]| -> Vec<String> {
+        let out = std::process::Command::new("git")
+            .arg("-C")
+            .arg(&root)
+            .args(["check-ignore", "--no-index", "--"])
+            .args(paths)
+            .output()
+            .expect("git runs");
+        String::from_utf8_lossy(&out.stdout).lines().map(str::to_owned).collect()
+    };
+    let ignored = ignored_of(&built);
     for path in built {
-        assert!(ignored.contains(&path), "{path} is not ignored by .gitignore: a build could commit it");
+        assert!(
+            ignored.iter().any(|p| p == path),
+            "{path} is not ignored by .gitignore: a build could commit it"
+        );
     }
     // And what is the project's own is not ignored.
     let kept = ["crates/nested-som/src/lib.rs", "configs/chapter12.ron", "docs/arm.urdf"];
-    let out = std::process::Command::new("git")
-        .arg("-C")
-        .arg(&root)
-        .args(["check-ignore", "--no-index", "--"])
-        .args(kept)
-        .output()
-        .expect("git runs");
-    assert!(out.stdout.is_empty(), "ignored: {}", String::from_utf8_lossy(&out.stdout));
+    let wrongly = ignored_of(&kept);
+    assert!(wrongly.is_empty(), "ignored: {wrongly:?}");
 }
