@@ -2,13 +2,14 @@
 //! over it, after the gross move and after the corrections, with the per-level quantisation
 //! error. Spread over threads with results independent of their number.
 
-use grasp::{Cylinder, PostureError, World, WorldPlant, measured_trial_reporting};
+use grasp::{Cylinder, PostureError, WorldPlant, measured_trial_reporting};
 use local_linear_map::Learner;
 use nalgebra::SVector;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::limits::MAX_REPORTED_CORRECTIONS;
+use crate::scene::Scene;
 use crate::{EvaluationConfig, Experiment};
 
 /// The mean errors of one test over the fixed test set. A test in which no trial could be
@@ -156,9 +157,7 @@ mod nan_as_null {
 /// Draws the fixed test set of an experiment.
 #[must_use]
 pub fn test_set(experiment: &Experiment) -> Vec<Cylinder> {
-    let e = &experiment.config().evaluation;
-    let mut rng = ChaCha8Rng::seed_from_u64(e.seed);
-    (0..e.cylinders).map(|_| experiment.world().sample_cylinder(&mut rng)).collect()
+    crate::scene::test_targets(experiment.world(), &experiment.config().evaluation)
 }
 
 /// One test trial's numbers, for summing in test-set order.
@@ -215,7 +214,7 @@ pub(crate) fn exact_signals<const IN: usize, const OUT: usize, P: WorldPlant<IN,
 pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
     learner: &Learner<IN, OUT>,
     plant: &P,
-    world: &World,
+    world: &impl Scene,
     tests: &[Cylinder],
     signals: Option<&[Option<SVector<f64, IN>>]>,
     evaluation: &EvaluationConfig,
@@ -311,7 +310,7 @@ pub(crate) fn trial_records<const IN: usize, const OUT: usize, P: WorldPlant<IN,
 pub(crate) fn summarise<const IN: usize, const OUT: usize>(
     learner: &Learner<IN, OUT>,
     records: &[TrialRecords],
-    world: &World,
+    world: &impl Scene,
     evaluation: &EvaluationConfig,
     has_orientation: bool,
 ) -> Evaluation {
@@ -341,13 +340,13 @@ pub(crate) fn summarise<const IN: usize, const OUT: usize>(
             let done = records.iter().flat_map(|r| r.reported.iter().skip(i).step_by(report.len()));
             let mut positions: Vec<f64> = done.clone().map(|r| r.0).collect();
             let orientation = has_orientation.then(|| done.map(|r| r.1).sum::<f64>());
-            CorrectionsError::from_errors(k, &mut positions, orientation, world.workspace().length())
+            CorrectionsError::from_errors(k, &mut positions, orientation, world.scale())
         })
         .collect();
     Evaluation {
         step: learner.step(),
         position_m: pos / n_f,
-        position_pct: 100.0 * pos / n_f / world.workspace().length(),
+        position_pct: 100.0 * pos / n_f / world.scale(),
         orientation_deg: has_orientation.then_some(ori / n_f),
         gross_position_m: gpos / n_f,
         gross_orientation_deg: has_orientation.then_some(gori / n_f),

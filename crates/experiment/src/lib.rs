@@ -11,6 +11,7 @@ pub mod limits;
 mod load;
 mod run;
 mod saved;
+mod scene;
 mod special_end;
 mod summary;
 mod testing;
@@ -30,6 +31,7 @@ pub use run::{
     Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
     run_from_state, run_with_options,
 };
+pub use scene::Scene;
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
 pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};
 pub use summary::{metrics_csv, summary};

@@ -272,7 +272,7 @@ fn drive_with<'a>(
             let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
             let centre_in = move |w: &'a World| GripperPlant::new(w, 0.0, rule);
             let (slid, centre) = (slid_in(world), centre_in(world));
-            let setup = Training { experiment, controller, plant: &slid_in, helpers, snapshots };
+            let setup = Training { experiment, controller, scenes: experiment.worlds(), plant: &slid_in, helpers, snapshots };
             let trained = match config.learner.training {
                 crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
                     l.train_step(&GripperPlant::new(w, slide, rule), c, rng)
@@ -354,6 +354,7 @@ fn drive_with<'a>(
                     let direct = Training {
                         experiment,
                         controller,
+                        scenes: experiment.worlds(),
                         plant: &centre_in,
                         helpers,
                         snapshots: vec![config.steps],
@@ -387,7 +388,7 @@ fn drive_with<'a>(
         }
         Controller::Wrist(controller) => {
             let plant_in = |w: &'a World| wrist_plant(w);
-            let setup = Training { experiment, controller, plant: &plant_in, helpers, snapshots };
+            let setup = Training { experiment, controller, scenes: experiment.worlds(), plant: &plant_in, helpers, snapshots };
             match train(&setup, from, every, observer, &mut |l, w, c, rng| {
                 l.train_step(&wrist_plant(w), c, rng)
             })? {

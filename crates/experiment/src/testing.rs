@@ -5,7 +5,7 @@
 use std::collections::VecDeque;
 use std::sync::{Arc, mpsc};
 
-use grasp::{Cylinder, World, WorldPlant};
+use grasp::{Cylinder, WorldPlant};
 use local_linear_map::Learner;
 use nalgebra::SVector;
 
@@ -13,9 +13,9 @@ use crate::evaluate::{TrialRecords, summarise, trial_records};
 use crate::helpers::Helpers;
 use crate::{Control, Evaluation, Event, RunReport};
 
-/// A world of the experiment, its plant and (for exact cameras) the test set's signals in it.
-pub(crate) struct Current<'w, P, const IN: usize> {
-    pub(crate) world: &'w World,
+/// A scene of the run, its plant and (for exact cameras) the test set's signals in it.
+pub(crate) struct Current<'w, W, P, const IN: usize> {
+    pub(crate) world: &'w W,
     pub(crate) plant: P,
     pub(crate) signals: Option<Vec<Option<SVector<f64, IN>>>>,
 }
@@ -48,10 +48,10 @@ struct Pending<const IN: usize, const OUT: usize> {
 /// The tests of a training loop: each run at once on the training thread, or given to the
 /// helpers as chunks of trials on a copy of the learner and put together in order as they come
 /// back. Either way the report gets the same tests in the same order.
-pub(crate) struct Tests<'s, 'w, P, const IN: usize, const OUT: usize> {
+pub(crate) struct Tests<'s, 'w, W, P, const IN: usize, const OUT: usize> {
     helpers: &'s Helpers<'w>,
     /// Every world of the experiment, by index.
-    pub(crate) worlds: Arc<Vec<Current<'w, P, IN>>>,
+    pub(crate) worlds: Arc<Vec<Current<'w, W, P, IN>>>,
     cylinders: Arc<[Cylinder]>,
     evaluation: &'w crate::EvaluationConfig,
     has_orientation: bool,
@@ -64,14 +64,15 @@ pub(crate) struct Tests<'s, 'w, P, const IN: usize, const OUT: usize> {
     pub(crate) last: Option<(usize, usize)>,
 }
 
-impl<'s, 'w, P, const IN: usize, const OUT: usize> Tests<'s, 'w, P, IN, OUT>
+impl<'s, 'w, W, P, const IN: usize, const OUT: usize> Tests<'s, 'w, W, P, IN, OUT>
 where
+    W: crate::scene::Scene,
     P: WorldPlant<IN, OUT> + Send + Sync + 'w,
 {
     /// The tests of a loop on `cylinders` in `worlds`, run by `helpers`.
     pub(crate) fn new(
         helpers: &'s Helpers<'w>,
-        worlds: Vec<Current<'w, P, IN>>,
+        worlds: Vec<Current<'w, W, P, IN>>,
         cylinders: Arc<[Cylinder]>,
         evaluation: &'w crate::EvaluationConfig,
         has_orientation: bool,
@@ -240,7 +241,7 @@ mod tests {
     }
 
     /// Chapter 12's world and plant, its initial learner and its test set.
-    fn start(experiment: &crate::Experiment) -> (&World, GripperPlant<'_>, Learner<8, 5>, Arc<[Cylinder]>) {
+    fn start(experiment: &crate::Experiment) -> (&grasp::World, GripperPlant<'_>, Learner<8, 5>, Arc<[Cylinder]>) {
         let Controller::Gripper(controller) = experiment.controller() else {
             unreachable!("chapter 12 is the gripper task")
         };

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use grasp::{Cylinder, TrialError, World, WorldPlant};
+use grasp::{Cylinder, TrialError, WorldPlant};
 use local_linear_map::{ControllerConfig, Learner};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -12,22 +12,26 @@ use rand::rngs::ChaCha8Rng;
 use crate::checkpoint::{CHECKPOINT_VERSION, Checkpoint, RngState};
 use crate::evaluate::exact_signals;
 use crate::helpers::Helpers;
+use crate::scene::{Scene, index_after, test_targets};
 use crate::testing::{Current, Tests};
-use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot, test_set};
+use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot};
 
 /// Training cylinders in a row that may fail (not seen) before a run gives up.
 pub const MAX_UNSEEN_IN_A_ROW: usize = 1000;
 
-/// One training step of a learner on a cylinder, in a world.
-pub(crate) type StepFn<'a, const IN: usize, const OUT: usize> =
-    dyn FnMut(&mut Learner<IN, OUT>, &World, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
+/// One training step of a learner on a target, in a scene.
+pub(crate) type StepFn<'a, W, const IN: usize, const OUT: usize> =
+    dyn FnMut(&mut Learner<IN, OUT>, &W, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
 /// What a training loop runs on.
-pub(crate) struct Training<'s, 'w, const IN: usize, const OUT: usize, P> {
+pub(crate) struct Training<'s, 'w, W, const IN: usize, const OUT: usize, P> {
     pub(crate) experiment: &'w Experiment,
     pub(crate) controller: &'s ControllerConfig<IN, OUT>,
-    /// The plant tests observe (the learned point's), in a world of the experiment.
-    pub(crate) plant: &'s dyn Fn(&'w World) -> P,
+    /// The scenes of the run, `(from_step, scene)`: the configured one from step 0, then one
+    /// after each change.
+    pub(crate) scenes: &'w [(usize, W)],
+    /// The plant tests observe (the learned point's), in a scene of the run.
+    pub(crate) plant: &'s dyn Fn(&'w W) -> P,
     /// Where the tests run: on the training thread, or beside it.
     pub(crate) helpers: &'s Helpers<'w>,
     /// Steps after which the network is kept for the figures, sorted, the last step included.
@@ -56,19 +60,18 @@ pub(crate) enum Start {
 /// world (if that step had none), the change, a test in the new world. With helpers the tests
 /// run beside training, each on a copy of the learner; the report is the same.
 #[allow(clippy::too_many_lines)]
-pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Send + Sync + 'w>(
-    setup: &Training<'_, 'w, IN, OUT, P>,
+pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Send + Sync + 'w>(
+    setup: &Training<'_, 'w, W, IN, OUT, P>,
     from: Start,
     checkpoint_every: Option<usize>,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
-    step_fn: &mut StepFn<'_, IN, OUT>,
+    step_fn: &mut StepFn<'_, W, IN, OUT>,
 ) -> Result<Trained<IN, OUT>, RunError> {
-    let Training { experiment, controller, plant: plant_in, helpers, snapshots } = setup;
-    let experiment: &'w Experiment = experiment;
+    let Training { experiment, controller, scenes, plant: plant_in, helpers, snapshots } = setup;
+    let (experiment, scenes): (&'w Experiment, &'w [(usize, W)]) = (experiment, scenes);
     let config = experiment.config();
-    let cylinders: Arc<[Cylinder]> = test_set(experiment).into();
-    let worlds = experiment
-        .worlds()
+    let cylinders: Arc<[Cylinder]> = test_targets(&scenes[0].1, &config.evaluation).into();
+    let worlds = scenes
         .iter()
         .map(|(_, world)| {
             let plant = plant_in(world);
@@ -100,7 +103,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             let learner = Learner::<IN, OUT>::new(
                 controller,
                 &worlds[now].plant,
-                |rng| world.sample_cylinder(rng),
+                |rng| world.draw_target(rng),
                 &mut rng,
             )
             .map_err(|e| RunError::Init(e.to_string()))?;
@@ -115,7 +118,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
             }
-            now = experiment.world_index_after(learner.step().saturating_sub(1));
+            now = index_after(scenes, learner.step().saturating_sub(1));
             let mut report = RunReport::default();
             tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
@@ -128,7 +131,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
             }
-            now = experiment.world_index_after(learner.step().saturating_sub(1));
+            now = index_after(scenes, learner.step().saturating_sub(1));
             let report = RunReport {
                 evaluations: cp.evaluations,
                 snapshots: cp.snapshots,
@@ -160,7 +163,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
         seal: None,
     };
     while learner.step() < config.steps {
-        let index = experiment.world_index_after(learner.step());
+        let index = index_after(scenes, learner.step());
         if index != now {
             let step = learner.step();
             let last = tests.last.or_else(|| report.evaluations.last().map(|e| (e.step, e.world)));
@@ -171,7 +174,7 @@ pub(crate) fn train<'w, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT
             tests.give(&learner, now, &mut report, observer);
         }
         let world = worlds[now].world;
-        let cylinder = world.sample_cylinder(&mut rng);
+        let cylinder = world.draw_target(&mut rng);
         match step_fn(&mut learner, world, &cylinder, &mut rng) {
             Ok(_) => unseen_in_a_row = 0,
             Err(e) => {
