@@ -9,20 +9,28 @@
 //! `n2 = (-sin theta1, cos theta1, 0)` (the direction of the horizontal joint axes) and
 //! `n3 = n1 x n2`. The gripper axis is `a = cos(beta1) n1 + sin(beta1) n3` and its normal is
 //! eq. (12.1): `n = -sin(beta1)cos(beta2) n1 - sin(beta2) n2 + cos(beta1)cos(beta2) n3`.
+//!
+//! [`PlanarChain`] lives in the `x`-`y` plane with its base at the origin and angle 0 along `+y`.
+//! [`SerialChain`] keeps the frames of its URDF: everything is in the base link's frame.
 
 mod arm;
 mod capsule;
+mod chain;
 mod error;
 mod geometry;
 mod planar;
+mod planar_chain;
 mod segment;
 mod urdf;
 mod wrist_arm;
 
 pub use arm::{Arm, Joints, Pose};
 pub use capsule::{ArmPart, Capsule, GripperCapsules, segment_distance};
+pub use chain::error::{ChainError, MAX_ABS};
+pub use chain::{JointKind, MAX_DOF, MAX_URDF_BYTES, MAX_XML_DEPTH, SerialChain};
 pub use error::{GeometryError, IkError};
 pub use geometry::{GripperGeometry, LinkGeometry};
+pub use planar_chain::{PlanarChain, PlanarChainSpec};
 pub use segment::Segment;
 pub use wrist_arm::{WristArm, WristJoints, WristPose};
 

@@ -1,8 +1,13 @@
 //! Properties of the kinematics crate: round trips, identities, Jacobians and error paths.
 
+#[allow(unsafe_code)] // the counting allocator of the no-allocation test
+mod allocation;
 mod arm;
 mod capsule;
+mod chain;
+mod chain_errors;
 mod geometries;
+mod planar_chain;
 mod wrist_arm;
 
 use nalgebra::{Point3, Vector3};
