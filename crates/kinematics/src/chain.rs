@@ -182,6 +182,24 @@ impl SerialChain {
         t * self.tool
     }
 
+    /// The origins of the movable joints' frames, base outwards, then the tool link's origin
+    /// (`dof + 1` points, in the base frame), for drawing the chain. Does not allocate.
+    ///
+    /// # Panics
+    /// If `q.len() != self.dof()` or `out.len() != self.dof() + 1`.
+    #[track_caller]
+    pub fn joint_points_into(&self, q: &[f64], out: &mut [Point3<f64>]) {
+        self.check_len(q);
+        assert_eq!(out.len(), self.joints.len() + 1, "one point per joint and the tool");
+        let mut t = Isometry3::identity();
+        for ((j, &qi), p) in self.joints.iter().zip(q).zip(out.iter_mut()) {
+            t *= j.origin;
+            *p = t * Point3::origin();
+            t *= j.motion(qi);
+        }
+        out[self.joints.len()] = t * self.tool * Point3::origin();
+    }
+
     /// A point fixed in the tool frame (`tool_offset`, tool coordinates) and a direction fixed in
     /// it (`tool_axis`, normalised), both in the base frame. Does not allocate.
     ///

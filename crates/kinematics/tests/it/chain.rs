@@ -2,7 +2,7 @@
 //! Denavit-Hartenberg tables, a known pose, and the Jacobian against central differences.
 
 use kinematics::{JointKind, SerialChain};
-use nalgebra::{DMatrix, Isometry3, Matrix4, Vector3};
+use nalgebra::{DMatrix, Isometry3, Matrix4, Point3, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::FRAC_PI_2;
 
@@ -228,4 +228,16 @@ proptest! {
 #[should_panic(expected = "tool axis")]
 fn zero_tool_axis_is_misuse() {
     let _ = ur5().tool_point_and_axis(&[0.0; 6], Vector3::zeros(), Vector3::zeros());
+}
+
+#[test]
+fn the_last_joint_point_is_the_tool_links_origin_and_the_first_the_first_joints() {
+    let chain = panda("panda_link8");
+    let q = [0.3, -0.5, 0.2, -2.0, 0.1, 1.6, 0.7];
+    let mut points = [Point3::origin(); 8];
+    chain.joint_points_into(&q, &mut points);
+    let tool = chain.forward(&q).translation.vector;
+    assert!((points[7].coords - tool).norm() < 1e-12, "{:?} vs {tool:?}", points[7]);
+    // Panda's first joint sits 0.333 above the base, whatever the posture.
+    assert!((points[0].coords - nalgebra::Vector3::new(0.0, 0.0, 0.333)).norm() < 1e-12, "{:?}", points[0]);
 }
