@@ -2,7 +2,7 @@
 //! each pair of the list in [`dimensions!`], behind one trait, with the plant living in Python
 //! (the caller's `effector(joints) -> signal`; targets are signals).
 
-use local_linear_map::nalgebra::SVector;
+use local_linear_map::nalgebra::{Const, SVector};
 use local_linear_map::{ControllerConfig, ControllerParams, Learner, LearnerState, Plant, TrialError};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -43,7 +43,7 @@ struct PythonPlant<'a> {
     effector: Effector<'a>,
 }
 
-impl<const IN: usize, const OUT: usize> Plant<IN, OUT> for PythonPlant<'_> {
+impl<const IN: usize, const OUT: usize> Plant<Const<IN>, Const<OUT>> for PythonPlant<'_> {
     type Target = SVector<f64, IN>;
     type Error = PyErr;
 
@@ -101,7 +101,7 @@ pub(crate) trait Dyn: Send + Sync {
     fn state(&self) -> LearnerState;
 }
 
-impl<const IN: usize, const OUT: usize> Dyn for Learner<IN, OUT> {
+impl<const IN: usize, const OUT: usize> Dyn for Learner<Const<IN>, Const<OUT>> {
     fn inputs(&self) -> usize {
         IN
     }
@@ -163,7 +163,7 @@ fn build<const IN: usize, const OUT: usize>(
 ) -> PyResult<Box<dyn Dyn>> {
     let per_leaf = (OUT * (IN + 1) * 8) as f64;
     crate::check_size(&params.network.hierarchy(IN), per_leaf, "params.network")?;
-    let config: ControllerConfig<IN, OUT> =
+    let config: ControllerConfig<Const<IN>, Const<OUT>> =
         params.check().map_err(|e| PyValueError::new_err(format!("params: {e}")))?;
     let learner = match state {
         Some(state) => {

@@ -16,7 +16,7 @@ use experiment::{Checkpoint, Experiment, SavedLearner, TaskLearner, test_set};
 use faer::Mat;
 use grasp::{Cylinder, GripperPlant, World, WorldPlant, WristPlant, measured_trial};
 use local_linear_map::{Learner, signal_jacobian};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, SMatrix, SVector};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -99,7 +99,7 @@ impl Analyse {
         let (experiment, learner) =
             saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         let config = experiment.config();
-        let seconds = experiment::limits::analysis_seconds(config, config.task.joints());
+        let seconds = experiment::limits::analysis_seconds(config, config.joints());
         experiment::limits::check_seconds(
             &path.display().to_string(),
             &format!("the analysis of every leaf and of {} test cylinders", config.evaluation.cylinders),
@@ -122,6 +122,13 @@ impl Analyse {
             }
             TaskLearner::Wrist(l) => {
                 analyse(l, &WristPlant { arm: world.wrist_arm(), rig: world.rig() }, &experiment, self.h)
+            }
+            TaskLearner::Dynamic(_) => {
+                return Err(Failure::Input(format!(
+                    "{}: the analysis of a {} arm's learner is not written yet (only the book's arms)",
+                    path.display(),
+                    experiment.config().task.kind()
+                )));
             }
         };
         let table = report(&experiment, &leaves, self.worst);
@@ -194,8 +201,8 @@ fn to_faer<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
     Mat::from_fn(R, C, |i, j| m[(i, j)])
 }
 
-fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
-    learner: &Learner<IN, OUT>,
+fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<Const<IN>, Const<OUT>>>(
+    learner: &Learner<Const<IN>, Const<OUT>>,
     plant: &P,
     experiment: &Experiment,
     h: f64,

@@ -97,7 +97,7 @@ impl Noise {
         // changes no cost) and its floor, times the settings and the seeds.
         let first = setting(kind, value, self.seeds[0])?;
         let config = first.config();
-        let (dim, joints) = (config.task.input_dim(), config.task.joints());
+        let (dim, joints) = (config.task.input_dim(), config.joints());
         let one = experiment::limits::estimate(config, dim, joints).seconds
             + experiment::limits::floor_seconds(config, config.evaluation.corrections);
         let runs = settings.len() as f64 * self.seeds.len() as f64;

@@ -169,7 +169,7 @@ impl SweepFile {
                 Failure::Input(format!("{}: {}", path.display(), LoadError::checked(&file.config, e)))
             })?;
             let config = experiment.config();
-            let cost = experiment::limits::estimate(config, config.task.input_dim(), config.task.joints());
+            let cost = experiment::limits::estimate(config, config.task.input_dim(), config.joints());
             memory_bytes = memory_bytes.max(cost.memory_bytes);
             seconds.push(cost.seconds);
         }

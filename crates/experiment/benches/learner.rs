@@ -26,10 +26,14 @@ fn plant(world: &World) -> GripperPlant<'_> {
 }
 
 /// A learner of `config` trained for `steps` steps.
-fn trained(config: &ExperimentConfig, world: &World, steps: usize) -> (Learner<8, 5>, ChaCha8Rng) {
+fn trained(
+    config: &ExperimentConfig,
+    world: &World,
+    steps: usize,
+) -> (Learner<nalgebra::U8, nalgebra::U5>, ChaCha8Rng) {
     let p = plant(world);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let controller = config.controller_params().check::<8, 5>().unwrap();
+    let controller = config.controller_params().check::<nalgebra::U8, nalgebra::U5>().unwrap();
     let mut learner = Learner::new(&controller, &p, |rng| world.sample_cylinder(rng), &mut rng).unwrap();
     while learner.step() < steps {
         let c = world.sample_cylinder(&mut rng);

@@ -8,7 +8,9 @@ use local_linear_map::{ConfigError, ControllerConfig, ControllerParams};
 use crate::limits::{
     Budget, MAX_APPROACH_MOVES, MAX_NAME_LEN, MAX_SNAPSHOTS, MAX_TEST_CYLINDERS, check_cost,
 };
+use crate::tasks::Scenes;
 use crate::{ExperimentConfig, Task, Training};
+use nalgebra::{Dyn, U3, U4, U5, U8};
 
 mod arm;
 use arm::{check_effector_seen, check_reach};
@@ -17,9 +19,11 @@ use arm::{check_effector_seen, check_reach};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Controller {
     /// Chapter 11: 4-D signals, 3 joints.
-    Wrist(ControllerConfig<4, 3>),
+    Wrist(ControllerConfig<U4, U3>),
     /// Chapter 12: 8-D signals, 5 joints.
-    Gripper(ControllerConfig<8, 5>),
+    Gripper(ControllerConfig<U8, U5>),
+    /// A task beyond the book's: signal and joint dimensions known at run time.
+    Dynamic(ControllerConfig<Dyn, Dyn>),
 }
 
 /// A checked experiment: made only by [`ExperimentConfig::check`] (or by loading a file), so
@@ -32,6 +36,7 @@ pub struct Experiment {
     worlds: Vec<(usize, World)>,
     controller: Controller,
     grasp: Option<GraspStrategy>,
+    scenes: Scenes,
 }
 
 impl Experiment {
@@ -73,6 +78,25 @@ impl Experiment {
         &self.controller
     }
 
+    /// The scenes of a task beyond the book's ([`Scenes::Book`] for the book's, whose scenes
+    /// are [`Experiment::worlds`]).
+    #[must_use]
+    pub fn scenes(&self) -> &Scenes {
+        &self.scenes
+    }
+
+    /// The signal's dimension.
+    #[must_use]
+    pub fn input_dim(&self) -> usize {
+        self.config.task.input_dim()
+    }
+
+    /// The number of joints.
+    #[must_use]
+    pub fn joints(&self) -> usize {
+        self.config.joints()
+    }
+
     /// The grasp strategy, if grasps are tested after training.
     #[must_use]
     pub fn grasp(&self) -> Option<&GraspStrategy> {
@@ -103,6 +127,8 @@ impl ExperimentConfig {
             steps: self.schedule_steps.unwrap_or(self.steps),
             neighbour_targets: l.neighbour_targets,
             precision: l.precision,
+            dv_damping: l.dv_damping,
+            exploration: l.exploration,
         }
     }
 
@@ -127,6 +153,7 @@ impl ExperimentConfig {
             return Err(ConfigError::new("schedule_steps", "must be at least 1"));
         }
         let world = World::new(&self.world)?;
+        let scenes = crate::tasks::check_task(&self, &world)?;
         // The controller's paths are its own; in the file its fields sit under `learner`,
         // beside `network` and `steps`, and its input dimension is the task's.
         let in_file = |e: ConfigError| {
@@ -142,6 +169,9 @@ impl ExperimentConfig {
         let controller = match self.task {
             Task::Wrist => Controller::Wrist(params.check().map_err(in_file)?),
             Task::Gripper => Controller::Gripper(params.check().map_err(in_file)?),
+            Task::Planar(_) | Task::Urdf(_) => Controller::Dynamic(
+                params.check_dims(Dyn(self.task.input_dim()), Dyn(self.joints())).map_err(in_file)?,
+            ),
         };
         check_layout(&self)?;
         let l = &self.learner;
@@ -149,11 +179,16 @@ impl ExperimentConfig {
         if self.task == Task::Gripper {
             check_reach(&self.world, l.slide)?;
         }
-        check_effector_seen(&self, &world)?;
-        if self.task == Task::Wrist && l.slide != 0.0 {
+        if self.task.is_book() {
+            check_effector_seen(&self, &world)?;
+        }
+        if self.task != Task::Gripper && l.slide != 0.0 {
             return Err(ConfigError::new(
                 "learner.slide",
-                "the arm without gripper has no axis to slide along",
+                format!(
+                    "only the book's arm with gripper slides its controlled point, not the {} arm",
+                    self.task.kind()
+                ),
             ));
         }
         if let Training::Approach { gain } = l.training {
@@ -222,6 +257,7 @@ impl ExperimentConfig {
         }
         l.special_end.check("learner.special_end")?;
         if self.task != Task::Gripper && l.special_end != SpecialEnd::Book {
+            // A URDF tool's cylinders take the book's rule; its calibration is the gripper's.
             return Err(ConfigError::new(
                 "learner.special_end",
                 "the arm without gripper sees points, not bars: only Book applies",
@@ -259,17 +295,17 @@ impl ExperimentConfig {
                 format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
             ));
         }
-        check_cost(&self, self.task.input_dim(), self.task.joints(), budget)?;
-        let (task, slide) = (self.task, l.slide);
+        check_cost(&self, self.task.input_dim(), self.joints(), budget)?;
+        let (gripper, slide) = (self.task == Task::Gripper, l.slide);
         let mut worlds = crate::changes::worlds(&self.world, &self.changes, self.steps, &|w| {
             let world = World::new(w)?;
-            if task == Task::Gripper {
+            if gripper {
                 check_reach(w, slide)?;
             }
             Ok(world)
         })?;
         worlds[0].1 = world;
-        Ok(Experiment { config: self, worlds, controller, grasp })
+        Ok(Experiment { config: self, worlds, controller, grasp, scenes })
     }
 }
 

@@ -7,12 +7,16 @@ use std::ops::Range;
 use grasp::{GraspConfig, SpecialEnd, WorldConfig};
 
 use crate::Change;
+use crate::tasks::{PlanarParams, UrdfParams};
 use local_linear_map::{CorrectionGain, LevelInit, LevelParams, NeighbourTargets, NetworkParams, Precision};
 use nested_som::Schedule;
 use serde::{Deserialize, Serialize};
 
-/// Which arm learns, and so the signal and joint dimensions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// Which arm learns, and so the signal and joint dimensions. The book's two tasks are unit
+/// variants (`task: Gripper`); the others carry their own part of the file
+/// (`task: Planar((links: Equal(count: 20, reach: 1.0), targets: (...)))`). docs/tasks.md
+/// lists them, and shows how to add one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Task {
     /// Chapter 11: the arm without gripper puts its wrist on the cylinder's centre. 4-D
     /// signals (images of a point), 3 joints.
@@ -20,31 +24,47 @@ pub enum Task {
     /// Chapter 12: the arm with gripper puts its gripper centre on the cylinder's centre and its
     /// normal along the axis. 8-D signals, 5 joints.
     Gripper,
+    /// An N-link planar arm puts its hand on a point of the plane: 2-D signals (or 4-D through
+    /// the cameras), N joints.
+    Planar(PlanarParams),
+    /// A serial chain from a URDF file puts its tool point on a cylinder's centre and its tool
+    /// axis along the axis, seen by the cameras: 8-D signals, one joint per movable joint.
+    Urdf(UrdfParams),
 }
 
 impl Task {
     /// Dimension of the signals.
     #[must_use]
-    pub const fn input_dim(self) -> usize {
+    pub const fn input_dim(&self) -> usize {
         match self {
             Self::Wrist => 4,
-            Self::Gripper => 8,
+            Self::Gripper | Self::Urdf(_) => 8,
+            Self::Planar(p) => p.sensing.dim(),
         }
     }
 
-    /// Number of joints.
+    /// Whether postures have an orientation error (the arm with gripper, a URDF tool).
     #[must_use]
-    pub const fn joints(self) -> usize {
+    pub const fn has_orientation(&self) -> bool {
+        matches!(self, Self::Gripper | Self::Urdf(_))
+    }
+
+    /// Whether this is one of the book's tasks (chapter 11 or 12), whose arm, world changes,
+    /// special-end calibration and grasps the book describes.
+    #[must_use]
+    pub const fn is_book(&self) -> bool {
+        matches!(self, Self::Wrist | Self::Gripper)
+    }
+
+    /// The task's name in the file (`Gripper`, `Planar`, ...).
+    #[must_use]
+    pub const fn kind(&self) -> &'static str {
         match self {
-            Self::Wrist => 3,
-            Self::Gripper => 5,
+            Self::Wrist => "Wrist",
+            Self::Gripper => "Gripper",
+            Self::Planar(_) => "Planar",
+            Self::Urdf(_) => "Urdf",
         }
-    }
-
-    /// Whether postures have an orientation error (the arm with gripper).
-    #[must_use]
-    pub const fn has_orientation(self) -> bool {
-        matches!(self, Self::Gripper)
     }
 }
 
@@ -74,6 +94,14 @@ pub struct LearnerConfig {
     pub delta1: f64,
     /// The matrices are not learned when `|dv|^2` falls below this.
     pub min_dv_norm2: f64,
+    /// Damping of the matrices' update (12.15): `|dv|^2 + dv_damping` in its denominator (0,
+    /// the book's rule, by default; see the controller's `ControllerParams::dv_damping`).
+    #[serde(default)]
+    pub dv_damping: f64,
+    /// Standard deviation (radians) of Gaussian exploration added to each training step's
+    /// corrective move (0, the book's rule, by default; see `ControllerParams::exploration`).
+    #[serde(default)]
+    pub exploration: f64,
     /// Posture all outputs `phi` start near, one angle per joint.
     pub initial_posture: Vec<f64>,
     /// Standard deviation of the Gaussian noise added to each initial output angle.
@@ -189,7 +217,9 @@ pub struct ExperimentConfig {
     pub steps: usize,
     /// Which arm learns.
     pub task: Task,
-    /// Arm, cameras, workspace, cylinders.
+    /// Arm, cameras, workspace, cylinders (the default world if absent: a planar arm sensed
+    /// directly needs none; a URDF arm uses its cameras, workspace and cylinders).
+    #[serde(default)]
     pub world: WorldConfig,
     /// The nested map.
     pub network: NetworkParams,
@@ -244,6 +274,8 @@ impl ExperimentConfig {
                 output_rate: exp(0.8, 0.4),
                 delta1: 1.0,
                 min_dv_norm2: 1e-14,
+                dv_damping: 0.0,
+                exploration: 0.0,
                 initial_posture: vec![0.0, 0.6, -2.0, 1.2, 0.0],
                 posture_noise: 0.1,
                 matrix_std: 0.1,
@@ -266,6 +298,19 @@ impl ExperimentConfig {
             grasp: None,
             schedule_steps: None,
             changes: Vec::new(),
+        }
+    }
+
+    /// Number of joints: the book's arms' (3 or 5), the planar arm's links, or (a URDF chain,
+    /// known once its file is read) the initial posture's length, which the check compares
+    /// with the chain.
+    #[must_use]
+    pub fn joints(&self) -> usize {
+        match &self.task {
+            Task::Wrist => 3,
+            Task::Gripper => 5,
+            Task::Planar(p) => p.links.count(),
+            Task::Urdf(_) => self.learner.initial_posture.len(),
         }
     }
 

@@ -3,8 +3,8 @@
 //! error. Spread over threads with results independent of their number.
 
 use grasp::{Cylinder, PostureError, WorldPlant, measured_trial_reporting};
-use local_linear_map::Learner;
-use nalgebra::SVector;
+use local_linear_map::{Dims, Learner};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -183,13 +183,16 @@ pub(crate) struct TrialRecords {
 /// quantisation error. Trials run on `pool` if given; each trial draws camera noise from its
 /// own stream (the test seed, the step and the trial's index), and the sums are taken in
 /// test-set order, so the result does not depend on the number of threads.
-pub fn evaluate<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
-    learner: &Learner<IN, OUT>,
+pub fn evaluate<I: Dim, O: Dim, P: WorldPlant<I, O> + Sync>(
+    learner: &Learner<I, O>,
     plant: &P,
     experiment: &Experiment,
     tests: &[Cylinder],
     pool: Option<&rayon::ThreadPool>,
-) -> Evaluation {
+) -> Evaluation
+where
+    DefaultAllocator: Dims<I, O>,
+{
     let c = experiment.config();
     let has_orientation = c.task.has_orientation();
     evaluate_with(learner, plant, experiment.world(), tests, None, &c.evaluation, has_orientation, pool)
@@ -198,10 +201,13 @@ pub fn evaluate<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync
 /// The target signals of the test set for a plant that observes exactly (`None` for a
 /// cylinder the cameras cannot see), or `None` if it does not: exact cameras see a test
 /// cylinder the same way at every test, so each is observed once.
-pub(crate) fn exact_signals<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
+pub(crate) fn exact_signals<I: Dim, O: Dim, P: WorldPlant<I, O>>(
     plant: &P,
     tests: &[Cylinder],
-) -> Option<Vec<Option<SVector<f64, IN>>>> {
+) -> Option<Vec<Option<OVector<f64, I>>>>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     plant.observes_exactly().then(|| {
         let mut unused = ChaCha8Rng::seed_from_u64(0);
         tests.iter().map(|c| plant.target_signal(c, &mut unused).ok()).collect()
@@ -211,16 +217,19 @@ pub(crate) fn exact_signals<const IN: usize, const OUT: usize, P: WorldPlant<IN,
 /// As [`evaluate`], with the test cylinders' target signals observed beforehand (see
 /// [`exact_signals`]).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Sync>(
-    learner: &Learner<IN, OUT>,
+pub(crate) fn evaluate_with<I: Dim, O: Dim, P: WorldPlant<I, O> + Sync>(
+    learner: &Learner<I, O>,
     plant: &P,
     world: &impl Scene,
     tests: &[Cylinder],
-    signals: Option<&[Option<SVector<f64, IN>>]>,
+    signals: Option<&[Option<OVector<f64, I>>]>,
     evaluation: &EvaluationConfig,
     has_orientation: bool,
     pool: Option<&rayon::ThreadPool>,
-) -> Evaluation {
+) -> Evaluation
+where
+    DefaultAllocator: Dims<I, O>,
+{
     let records: Vec<TrialRecords> = match pool {
         Some(pool) => {
             use rayon::prelude::*;
@@ -241,14 +250,17 @@ pub(crate) fn evaluate_with<const IN: usize, const OUT: usize, P: WorldPlant<IN,
 /// `None` for a trial that could not be carried out. Each trial draws camera noise from its
 /// own stream (the test seed, the step and the trial's index), so a chunk gives the same
 /// records wherever and whenever it runs.
-pub(crate) fn trial_records<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>>(
-    learner: &Learner<IN, OUT>,
+pub(crate) fn trial_records<I: Dim, O: Dim, P: WorldPlant<I, O>>(
+    learner: &Learner<I, O>,
     plant: &P,
     tests: &[Cylinder],
-    signals: Option<&[Option<SVector<f64, IN>>]>,
+    signals: Option<&[Option<OVector<f64, I>>]>,
     evaluation: &EvaluationConfig,
     range: std::ops::Range<usize>,
-) -> TrialRecords {
+) -> TrialRecords
+where
+    DefaultAllocator: Dims<I, O>,
+{
     let depth = learner.som().depth();
     let seed = evaluation.seed ^ (learner.step() as u64).rotate_left(32);
     // Camera noise in tests comes from streams of its own (one per trial), so tests never disturb
@@ -270,7 +282,7 @@ pub(crate) fn trial_records<const IN: usize, const OUT: usize, P: WorldPlant<IN,
             &mut own
         };
         let u = match signals {
-            Some(signals) => signals[i]?,
+            Some(signals) => signals[i].clone()?,
             None => plant.target_signal(cylinder, rng).ok()?,
         };
         let mut errors = [PostureError { position: 0.0, orientation_deg: None }; MAX_REPORTED_CORRECTIONS];
@@ -307,13 +319,16 @@ pub(crate) fn trial_records<const IN: usize, const OUT: usize, P: WorldPlant<IN,
 /// The test of `learner` from the records of all its trials, in test-set order (one run of
 /// trials after the other): the means are summed in that order, so they do not depend on how
 /// the trials were spread.
-pub(crate) fn summarise<const IN: usize, const OUT: usize>(
-    learner: &Learner<IN, OUT>,
+pub(crate) fn summarise<I: Dim, O: Dim>(
+    learner: &Learner<I, O>,
     records: &[TrialRecords],
     world: &impl Scene,
     evaluation: &EvaluationConfig,
     has_orientation: bool,
-) -> Evaluation {
+) -> Evaluation
+where
+    DefaultAllocator: Dims<I, O>,
+{
     let depth = learner.som().depth();
     let report = &evaluation.report_corrections;
     let mut quantisation = vec![0.0; depth];
@@ -368,7 +383,7 @@ pub(crate) fn summarise<const IN: usize, const OUT: usize>(
 /// [`crate::limits::MAX_CORRECTIONS`]); and if the calibration fails.
 pub fn corrections_errors(
     experiment: &Experiment,
-    learner: &Learner<8, 5>,
+    learner: &Learner<nalgebra::U8, nalgebra::U5>,
     ks: &[usize],
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<CorrectionsError>, crate::RunError> {

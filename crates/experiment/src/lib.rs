@@ -9,11 +9,13 @@ mod floor;
 mod helpers;
 pub mod limits;
 mod load;
+mod phases;
 mod run;
 mod saved;
 mod scene;
 mod special_end;
 mod summary;
+pub mod tasks;
 mod testing;
 mod train;
 
@@ -31,8 +33,8 @@ pub use run::{
     Control, Event, GraspResult, Outcome, RunError, RunOptions, RunReport, Snapshot, resume, run,
     run_from_state, run_with_options,
 };
-pub use scene::Scene;
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
+pub use scene::Scene;
 pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};
 pub use summary::{metrics_csv, summary};
 pub use train::MAX_UNSEEN_IN_A_ROW;

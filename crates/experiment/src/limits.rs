@@ -276,7 +276,7 @@ const SECONDS_PER_CHECKPOINT: f64 = 20e-3;
 #[must_use]
 pub fn checkpoint_seconds(config: &ExperimentConfig, every: usize, steps: usize) -> f64 {
     let c = controller_sizes(&config.controller_params());
-    let (inputs, joints) = (config.task.input_dim() as f64, config.task.joints() as f64);
+    let (inputs, joints) = (config.task.input_dim() as f64, config.joints() as f64);
     let state_values = c.weight_values + c.leaves * (joints + joints * inputs);
     let snapshot_values = (config.figures.snapshots.len() + 1) as f64 * c.weight_values;
     let tests = (config.steps / config.evaluation.every.max(1)) as f64 + 2.0;
@@ -296,7 +296,7 @@ pub fn check_checkpoints(
     from_step: usize,
     budget: Budget,
 ) -> Result<(), ConfigError> {
-    let run = estimate(config, config.task.input_dim(), config.task.joints()).seconds;
+    let run = estimate(config, config.task.input_dim(), config.joints()).seconds;
     let saving = checkpoint_seconds(config, every, config.steps.saturating_sub(from_step));
     check_seconds(field, &format!("the run with a checkpoint every {every} steps"), run + saving, budget)
 }

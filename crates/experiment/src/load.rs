@@ -47,20 +47,26 @@ impl fmt::Display for LoadError {
 impl std::error::Error for LoadError {}
 
 impl ExperimentConfig {
-    /// Parses an experiment from RON text, unchecked (`path` only names it in errors): for
-    /// callers that change it before [`ExperimentConfig::check`].
+    /// Parses an experiment from RON text, unchecked (`path` names it in errors, and a relative
+    /// URDF file a task names is taken from its folder if such a file is there): for callers that
+    /// change it before [`ExperimentConfig::check`].
     ///
     /// # Errors
     /// A [`LoadError`] with the line and column of the parse error.
     pub fn parse(text: &str, path: &Path) -> Result<Self, LoadError> {
         // A byte-order mark, as some editors write, is not part of the RON text.
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        ron::from_str(text).map_err(|e| LoadError {
+        let mut config: Self = ron::from_str(text).map_err(|e| LoadError {
             path: path.to_owned(),
             position: Some((e.span.start.line, e.span.start.col)),
             field: None,
             message: e.code.to_string(),
-        })
+        })?;
+        // A file a task names is taken from the experiment file's folder.
+        if let crate::Task::Urdf(u) = &mut config.task {
+            u.file = u.resolved(path.parent().unwrap_or(Path::new("")));
+        }
+        Ok(config)
     }
 
     /// Reads and parses an experiment file, unchecked. Only a regular file of at most

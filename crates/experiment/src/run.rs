@@ -4,19 +4,16 @@
 
 use std::fmt;
 
-use grasp::{
-    Approach, Cylinder, GraspOutcome, GraspStats, GripperPlant, World, WristPlant, grasp_stats_until,
-};
-use local_linear_map::{ConfigError, Learner, LearnerState};
+use grasp::{Cylinder, GraspOutcome, GraspStats, World, WristPlant};
+use local_linear_map::{ConfigError, LearnerState};
 use nested_som::NestedSom;
-use rand::SeedableRng;
-use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
 use crate::helpers::Helpers;
-use crate::special_end::{SpecialEndReport, special_end_rule, with_agreements};
-use crate::train::{Start, Trained, Training, train};
-use crate::{Controller, Evaluation, Experiment, test_set};
+use crate::special_end::SpecialEndReport;
+use crate::tasks::{PlanarScene, Scenes, UrdfScene};
+use crate::train::{Start, Training, reach_only};
+use crate::{Controller, Evaluation, Experiment};
 
 /// The network at one step, for the figures.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -250,8 +247,6 @@ fn drive_with<'a>(
     observer: &mut dyn FnMut(Event<'_>) -> Control,
 ) -> Result<Outcome, RunError> {
     let config = experiment.config();
-    // Grasps are tested in the world at the end of training.
-    let world = &experiment.worlds().last().expect("a run has a world").1;
     let mut snapshots: Vec<usize> = config.figures.snapshots.clone();
     snapshots.push(config.steps);
     snapshots.sort_unstable();
@@ -259,142 +254,32 @@ fn drive_with<'a>(
     let every = options.checkpoint_every;
     match experiment.controller() {
         Controller::Gripper(controller) => {
-            let (rule, calibration) = special_end_rule(experiment)?;
-            // The rule's agreement with the branch is measured beside training.
-            let (agreed, agreement) = std::sync::mpsc::channel();
-            helpers.give(Box::new(move || {
-                // The receiver waits for it below, unless the run stops first; a panic is passed
-                // on there.
-                let ends = std::panic::catch_unwind(|| with_agreements(experiment, rule, calibration));
-                let _ = agreed.send(ends);
-            }));
-            let slide = config.learner.slide;
-            let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
-            let centre_in = move |w: &'a World| GripperPlant::new(w, 0.0, rule);
-            let (slid, centre) = (slid_in(world), centre_in(world));
-            let setup = Training { experiment, controller, scenes: experiment.worlds(), plant: &slid_in, helpers, snapshots };
-            let trained = match config.learner.training {
-                crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
-                    l.train_step(&GripperPlant::new(w, slide, rule), c, rng)
-                })?,
-                crate::Training::Approach { gain } => {
-                    train(&setup, from, every, observer, &mut |l, w, c, rng| {
-                        l.train_step_approach(
-                            &GripperPlant::new(w, slide, rule),
-                            &GripperPlant::new(w, 0.0, rule),
-                            gain,
-                            c,
-                            rng,
-                        )
-                    })?
-                }
-            };
-            let (mut report, learner, end) = match trained {
-                Trained::Finished(report, learner, end) => (*report, learner, end),
-                Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
-            };
-            let ends = loop {
-                if let Ok(ends) = agreement.try_recv() {
-                    break ends;
-                }
-                if !helpers.help() {
-                    break agreement.recv().expect("the agreement job sends once");
-                }
-            };
-            let ends = ends.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            report.special_end = Some(Box::new(ends));
-            if let Some(strategy) = experiment.grasp() {
-                let tests = test_set(experiment);
-                // The observer is asked before every grasp whether the phase goes on.
-                let result = |learner: &Learner<8, 5>,
-                              slid: &GripperPlant<'_>,
-                              approach,
-                              network: Evaluation,
-                              observer: &mut dyn FnMut(Event<'_>) -> Control| {
-                    let mut rng = ChaCha8Rng::seed_from_u64(config.evaluation.seed.wrapping_add(1));
-                    let mut done = 0;
-                    let mut stop = || {
-                        done += 1;
-                        observer(Event::Phase("grasp tests", done - 1, tests.len())) == Control::Stop
-                    };
-                    let (stats, outcomes) = grasp_stats_until(
-                        learner, slid, &centre, world, strategy, approach, &tests, &mut rng, &mut stop,
-                    )?;
-                    let example = |want: bool| {
-                        tests.iter().zip(&outcomes).find_map(|(c, o)| {
-                            o.as_ref().filter(|o| o.success == want).map(|o| (*c, o.clone()))
-                        })
-                    };
-                    Some(GraspResult {
-                        stats,
-                        success_example: example(true),
-                        failure_example: example(false),
-                        network,
-                    })
-                };
-                let approach = if strategy.config().line_servo.is_some() {
-                    Approach::LineServo
-                } else {
-                    Approach::SlidOut
-                };
-                let Some(slid_out) = result(&learner, &slid, approach, report.last().clone(), observer)
-                else {
-                    return Ok(Outcome::Stopped(Box::new(end.sealed())));
-                };
-                report.grasps.push(slid_out);
-                if strategy.config().compare_direct {
-                    if observer(Event::Phase("the direct approach's training", 0, config.steps))
-                        == Control::Stop
-                    {
-                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
-                    }
-                    // The comparison network learns the gripper centre itself by reaching, with
-                    // the same controller; it trains to the end and is not checkpointed (it takes
-                    // as long as the main run and is deterministic).
-                    let direct = Training {
-                        experiment,
-                        controller,
-                        scenes: experiment.worlds(),
-                        plant: &centre_in,
-                        helpers,
-                        snapshots: vec![config.steps],
-                    };
-                    // Its steps are not the run's: the observer is asked, every step, whether
-                    // the phase goes on.
-                    let phase = "the direct approach's training";
-                    let mut ask = |e: Event<'_>| match e {
-                        Event::Step(step, steps) => observer(Event::Phase(phase, step, steps)),
-                        _ => Control::Continue,
-                    };
-                    let done = train(&direct, Start::Fresh, None, &mut ask, &mut |l, w, c, rng| {
-                        l.train_step(&GripperPlant::new(w, 0.0, rule), c, rng)
-                    })?;
-                    let Trained::Finished(direct_report, direct_learner, _) = done else {
-                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
-                    };
-                    let Some(direct) = result(
-                        &direct_learner,
-                        &centre,
-                        Approach::Direct,
-                        direct_report.last().clone(),
-                        observer,
-                    ) else {
-                        return Ok(Outcome::Stopped(Box::new(end.sealed())));
-                    };
-                    report.grasps.push(direct);
-                }
-            }
-            Ok(Outcome::Finished(Box::new(report)))
+            crate::phases::gripper(experiment, controller, from, options, helpers, snapshots, observer)
         }
         Controller::Wrist(controller) => {
-            let plant_in = |w: &'a World| wrist_plant(w);
-            let setup = Training { experiment, controller, scenes: experiment.worlds(), plant: &plant_in, helpers, snapshots };
-            match train(&setup, from, every, observer, &mut |l, w, c, rng| {
+            let plant = |w: &'a World| wrist_plant(w);
+            let scenes = experiment.worlds();
+            let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+            reach_only(&setup, from, every, observer, &mut |l, w, c, rng| {
                 l.train_step(&wrist_plant(w), c, rng)
-            })? {
-                Trained::Finished(report, _, _) => Ok(Outcome::Finished(report)),
-                Trained::Stopped(cp) => Ok(Outcome::Stopped(cp)),
-            }
+            })
         }
+        Controller::Dynamic(controller) => match experiment.scenes() {
+            Scenes::Planar(scenes) => {
+                let plant = |s: &'a PlanarScene| s.plant();
+                let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+                reach_only(&setup, from, every, observer, &mut |l, s, c, rng| {
+                    l.train_step(&s.plant(), c, rng)
+                })
+            }
+            Scenes::Urdf(scenes) => {
+                let plant = |s: &'a UrdfScene| s.plant();
+                let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+                reach_only(&setup, from, every, observer, &mut |l, s, c, rng| {
+                    l.train_step(&s.plant(), c, rng)
+                })
+            }
+            Scenes::Book => unreachable!("the book's tasks have controllers of fixed size"),
+        },
     }
 }

@@ -1,7 +1,8 @@
 //! A trained learner saved with its experiment, for analysis and for continuing from a learned
 //! state: the config and the learned state, in a versioned serde format.
 
-use local_linear_map::{ConfigError, ControllerConfig, Learner, LearnerState};
+use local_linear_map::{ConfigError, ControllerConfig, Dims, Learner, LearnerState};
+use nalgebra::{DefaultAllocator, Dim, Dyn, U3, U4, U5, U8};
 use serde::{Deserialize, Serialize};
 
 use crate::{Controller, Experiment, ExperimentConfig};
@@ -26,9 +27,11 @@ pub struct SavedLearner {
 #[derive(Clone, Debug)]
 pub enum TaskLearner {
     /// Chapter 11: 4-D signals, 3 joints.
-    Wrist(Box<Learner<4, 3>>),
+    Wrist(Box<Learner<U4, U3>>),
     /// Chapter 12: 8-D signals, 5 joints.
-    Gripper(Box<Learner<8, 5>>),
+    Gripper(Box<Learner<U8, U5>>),
+    /// A task beyond the book's: dimensions known at run time.
+    Dynamic(Box<Learner<Dyn, Dyn>>),
 }
 
 impl SavedLearner {
@@ -53,15 +56,19 @@ impl SavedLearner {
         // A saved learner is analysed, not run again: any time budget serves.
         let budget = crate::limits::Budget { seconds: f64::INFINITY };
         let experiment = self.config.check_within(budget).map_err(|e| e.under("config"))?;
-        fn restore<const IN: usize, const OUT: usize>(
-            c: &ControllerConfig<IN, OUT>,
+        fn restore<I: Dim, O: Dim>(
+            c: &ControllerConfig<I, O>,
             state: LearnerState,
-        ) -> Result<Box<Learner<IN, OUT>>, ConfigError> {
+        ) -> Result<Box<Learner<I, O>>, ConfigError>
+        where
+            DefaultAllocator: Dims<I, O>,
+        {
             Learner::from_state(c, state).map(Box::new).map_err(|e| e.under("learner"))
         }
         let learner = match experiment.controller() {
             Controller::Wrist(c) => TaskLearner::Wrist(restore(c, self.learner)?),
             Controller::Gripper(c) => TaskLearner::Gripper(restore(c, self.learner)?),
+            Controller::Dynamic(c) => TaskLearner::Dynamic(restore(c, self.learner)?),
         };
         Ok((experiment, learner))
     }

@@ -6,18 +6,21 @@ use std::collections::VecDeque;
 use std::sync::{Arc, mpsc};
 
 use grasp::{Cylinder, WorldPlant};
-use local_linear_map::Learner;
-use nalgebra::SVector;
+use local_linear_map::{Dims, Learner};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 use crate::evaluate::{TrialRecords, summarise, trial_records};
 use crate::helpers::Helpers;
 use crate::{Control, Evaluation, Event, RunReport};
 
 /// A scene of the run, its plant and (for exact cameras) the test set's signals in it.
-pub(crate) struct Current<'w, W, P, const IN: usize> {
+pub(crate) struct Current<'w, W, P, I: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<I>,
+{
     pub(crate) world: &'w W,
     pub(crate) plant: P,
-    pub(crate) signals: Option<Vec<Option<SVector<f64, IN>>>>,
+    pub(crate) signals: Option<Vec<Option<OVector<f64, I>>>>,
 }
 
 /// A chunk of a test done: the test's number, the chunk's, its trials' records.
@@ -39,8 +42,11 @@ type Chunk = (usize, usize, std::thread::Result<TrialRecords>);
 
 /// A test under way beside training: the copy of the learner it tests, the world's index, the
 /// records of its chunks as they come.
-struct Pending<const IN: usize, const OUT: usize> {
-    learner: Arc<Learner<IN, OUT>>,
+struct Pending<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    learner: Arc<Learner<I, O>>,
     world: usize,
     chunks: Vec<Option<TrialRecords>>,
 }
@@ -48,31 +54,35 @@ struct Pending<const IN: usize, const OUT: usize> {
 /// The tests of a training loop: each run at once on the training thread, or given to the
 /// helpers as chunks of trials on a copy of the learner and put together in order as they come
 /// back. Either way the report gets the same tests in the same order.
-pub(crate) struct Tests<'s, 'w, W, P, const IN: usize, const OUT: usize> {
+pub(crate) struct Tests<'s, 'w, W, P, I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     helpers: &'s Helpers<'w>,
     /// Every world of the experiment, by index.
-    pub(crate) worlds: Arc<Vec<Current<'w, W, P, IN>>>,
+    pub(crate) worlds: Arc<Vec<Current<'w, W, P, I>>>,
     cylinders: Arc<[Cylinder]>,
     evaluation: &'w crate::EvaluationConfig,
     has_orientation: bool,
     /// The number the next test given gets, and the number of the oldest one pending.
     next: usize,
-    pending: VecDeque<Pending<IN, OUT>>,
+    pending: VecDeque<Pending<I, O>>,
     sender: mpsc::Sender<Chunk>,
     done: mpsc::Receiver<Chunk>,
     /// The step and world of the last test given.
     pub(crate) last: Option<(usize, usize)>,
 }
 
-impl<'s, 'w, W, P, const IN: usize, const OUT: usize> Tests<'s, 'w, W, P, IN, OUT>
+impl<'s, 'w, W, P, I: Dim, O: Dim> Tests<'s, 'w, W, P, I, O>
 where
     W: crate::scene::Scene,
-    P: WorldPlant<IN, OUT> + Send + Sync + 'w,
+    P: WorldPlant<I, O> + Send + Sync + 'w,
+    DefaultAllocator: Dims<I, O>,
 {
     /// The tests of a loop on `cylinders` in `worlds`, run by `helpers`.
     pub(crate) fn new(
         helpers: &'s Helpers<'w>,
-        worlds: Vec<Current<'w, W, P, IN>>,
+        worlds: Vec<Current<'w, W, P, I>>,
         cylinders: Arc<[Cylinder]>,
         evaluation: &'w crate::EvaluationConfig,
         has_orientation: bool,
@@ -95,7 +105,7 @@ where
     /// Tests `learner` in world `index`: at once, or beside training (see [`Tests::collect`]).
     pub(crate) fn give(
         &mut self,
-        learner: &Learner<IN, OUT>,
+        learner: &Learner<I, O>,
         index: usize,
         report: &mut RunReport,
         observer: &mut dyn FnMut(Event<'_>) -> Control,
@@ -189,7 +199,7 @@ where
 
     fn finish(
         &self,
-        learner: &Learner<IN, OUT>,
+        learner: &Learner<I, O>,
         index: usize,
         records: &[TrialRecords],
         report: &mut RunReport,
@@ -207,6 +217,7 @@ where
 mod tests {
     use grasp::{GripperPlant, PostureError};
     use local_linear_map::Plant;
+    use nalgebra::{SVector, U5, U8};
     use rand::{Rng, SeedableRng};
 
     use super::*;
@@ -215,9 +226,9 @@ mod tests {
     /// The chapter-12 plant, but a test trial panics: as a bug in a plant would.
     struct Panicking<'w>(GripperPlant<'w>);
 
-    impl Plant<8, 5> for Panicking<'_> {
+    impl Plant<U8, U5> for Panicking<'_> {
         type Target = Cylinder;
-        type Error = <GripperPlant<'static> as Plant<8, 5>>::Error;
+        type Error = <GripperPlant<'static> as Plant<U8, U5>>::Error;
         fn target_signal<R: Rng + ?Sized>(
             &self,
             c: &Cylinder,
@@ -234,14 +245,16 @@ mod tests {
         }
     }
 
-    impl WorldPlant<8, 5> for Panicking<'_> {
+    impl WorldPlant<U8, U5> for Panicking<'_> {
         fn posture_error(&self, _: &Cylinder, _: &SVector<f64, 5>) -> PostureError {
             panic!("a plant's bug")
         }
     }
 
     /// Chapter 12's world and plant, its initial learner and its test set.
-    fn start(experiment: &crate::Experiment) -> (&grasp::World, GripperPlant<'_>, Learner<8, 5>, Arc<[Cylinder]>) {
+    fn start(
+        experiment: &crate::Experiment,
+    ) -> (&grasp::World, GripperPlant<'_>, Learner<U8, U5>, Arc<[Cylinder]>) {
         let Controller::Gripper(controller) = experiment.controller() else {
             unreachable!("chapter 12 is the gripper task")
         };

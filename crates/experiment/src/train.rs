@@ -5,7 +5,8 @@
 use std::sync::Arc;
 
 use grasp::{Cylinder, TrialError, WorldPlant};
-use local_linear_map::{ControllerConfig, Learner};
+use local_linear_map::{ControllerConfig, Dims, Learner};
+use nalgebra::{DefaultAllocator, Dim};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -20,13 +21,16 @@ use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot};
 pub const MAX_UNSEEN_IN_A_ROW: usize = 1000;
 
 /// One training step of a learner on a target, in a scene.
-pub(crate) type StepFn<'a, W, const IN: usize, const OUT: usize> =
-    dyn FnMut(&mut Learner<IN, OUT>, &W, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
+pub(crate) type StepFn<'a, W, I, O> =
+    dyn FnMut(&mut Learner<I, O>, &W, &Cylinder, &mut ChaCha8Rng) -> Result<usize, TrialError> + 'a;
 
 /// What a training loop runs on.
-pub(crate) struct Training<'s, 'w, W, const IN: usize, const OUT: usize, P> {
+pub(crate) struct Training<'s, 'w, W, I: Dim, O: Dim, P>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     pub(crate) experiment: &'w Experiment,
-    pub(crate) controller: &'s ControllerConfig<IN, OUT>,
+    pub(crate) controller: &'s ControllerConfig<I, O>,
     /// The scenes of the run, `(from_step, scene)`: the configured one from step 0, then one
     /// after each change.
     pub(crate) scenes: &'w [(usize, W)],
@@ -38,10 +42,13 @@ pub(crate) struct Training<'s, 'w, W, const IN: usize, const OUT: usize, P> {
     pub(crate) snapshots: Vec<usize>,
 }
 
-pub(crate) enum Trained<const IN: usize, const OUT: usize> {
+pub(crate) enum Trained<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// Training done: the report, the learner, and a checkpoint at the end (not sealed yet),
     /// from which a run stopped in a later phase resumes.
-    Finished(Box<RunReport>, Box<Learner<IN, OUT>>, Box<Checkpoint>),
+    Finished(Box<RunReport>, Box<Learner<I, O>>, Box<Checkpoint>),
     Stopped(Box<Checkpoint>),
 }
 
@@ -60,13 +67,16 @@ pub(crate) enum Start {
 /// world (if that step had none), the change, a test in the new world. With helpers the tests
 /// run beside training, each on a copy of the learner; the report is the same.
 #[allow(clippy::too_many_lines)]
-pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT> + Send + Sync + 'w>(
-    setup: &Training<'_, 'w, W, IN, OUT, P>,
+pub(crate) fn train<'w, W: Scene, I: Dim, O: Dim, P: WorldPlant<I, O> + Send + Sync + 'w>(
+    setup: &Training<'_, 'w, W, I, O, P>,
     from: Start,
     checkpoint_every: Option<usize>,
     observer: &mut dyn FnMut(Event<'_>) -> Control,
-    step_fn: &mut StepFn<'_, W, IN, OUT>,
-) -> Result<Trained<IN, OUT>, RunError> {
+    step_fn: &mut StepFn<'_, W, I, O>,
+) -> Result<Trained<I, O>, RunError>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     let Training { experiment, controller, scenes, plant: plant_in, helpers, snapshots } = setup;
     let (experiment, scenes): (&'w Experiment, &'w [(usize, W)]) = (experiment, scenes);
     let config = experiment.config();
@@ -80,7 +90,7 @@ pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPla
         })
         .collect();
     let mut tests = Tests::new(helpers, worlds, cylinders, &config.evaluation, config.task.has_orientation());
-    let snap = |learner: &Learner<IN, OUT>, report: &mut RunReport| {
+    let snap = |learner: &Learner<I, O>, report: &mut RunReport| {
         if snapshots.binary_search(&learner.step()).is_ok() {
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
         }
@@ -100,20 +110,16 @@ pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPla
             now = 0;
             let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
             let world = worlds[now].world;
-            let learner = Learner::<IN, OUT>::new(
-                controller,
-                &worlds[now].plant,
-                |rng| world.draw_target(rng),
-                &mut rng,
-            )
-            .map_err(|e| RunError::Init(e.to_string()))?;
+            let learner =
+                Learner::<I, O>::new(controller, &worlds[now].plant, |rng| world.draw_target(rng), &mut rng)
+                    .map_err(|e| RunError::Init(e.to_string()))?;
             let mut report = RunReport::default();
             tests.give(&learner, now, &mut report, observer);
             snap(&learner, &mut report);
             (learner, rng, report, 0, None)
         }
         Start::State(state) => {
-            let learner = Learner::<IN, OUT>::from_state(controller, *state)
+            let learner = Learner::<I, O>::from_state(controller, *state)
                 .map_err(|e| RunError::State(e.under("learner")))?;
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
@@ -126,7 +132,7 @@ pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPla
         }
         Start::Checkpoint(cp) => {
             let cp = *cp;
-            let learner = Learner::<IN, OUT>::from_state(controller, cp.learner)
+            let learner = Learner::<I, O>::from_state(controller, cp.learner)
                 .map_err(|e| RunError::State(e.under("learner")))?;
             if learner.step() > config.steps {
                 return Err(past_steps(learner.step()));
@@ -144,7 +150,7 @@ pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPla
             (learner, cp.rng.restore(), report, cp.unseen_in_a_row, cp.detector)
         }
     };
-    let checkpoint = |learner: &Learner<IN, OUT>,
+    let checkpoint = |learner: &Learner<I, O>,
                       rng: &ChaCha8Rng,
                       report: &RunReport,
                       unseen: usize,
@@ -227,11 +233,14 @@ pub(crate) fn train<'w, W: Scene, const IN: usize, const OUT: usize, P: WorldPla
 /// position part of the learner's residual (the long one frozen while the short one is above
 /// it) and restarts the schedules when the short average rises above `rise` times the long
 /// one, once the schedules (and any earlier restart) have ended. Returns the averages.
-fn watch<const IN: usize, const OUT: usize>(
-    learner: &mut Learner<IN, OUT>,
+fn watch<I: Dim, O: Dim>(
+    learner: &mut Learner<I, O>,
     remedy: &crate::Remedy,
     averages: Option<(f64, f64)>,
-) -> (f64, f64) {
+) -> (f64, f64)
+where
+    DefaultAllocator: Dims<I, O>,
+{
     // The position part of the residual (the images of the controlled point): orientation
     // errors, larger in signal units, would hide a change of the arm's geometry.
     let r = learner.last_residual().fixed_rows::<4>(0).norm();
@@ -251,4 +260,23 @@ fn watch<const IN: usize, const OUT: usize>(
         long += (r - long) / crate::Remedy::LONG;
     }
     (short, long)
+}
+
+/// A run that only reaches: the training loop with its tests, and its outcome (the arm without
+/// gripper and every task beyond the book's run so, `step_fn` training by the plain step
+/// 12.9-12.11 on the plant the tests observe).
+pub(crate) fn reach_only<'w, W: Scene, I: Dim, O: Dim, P: WorldPlant<I, O> + Send + Sync + 'w>(
+    setup: &Training<'_, 'w, W, I, O, P>,
+    from: Start,
+    checkpoint_every: Option<usize>,
+    observer: &mut dyn FnMut(Event<'_>) -> Control,
+    step_fn: &mut StepFn<'_, W, I, O>,
+) -> Result<crate::Outcome, RunError>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    match train(setup, from, checkpoint_every, observer, step_fn)? {
+        Trained::Finished(report, _, _) => Ok(crate::Outcome::Finished(report)),
+        Trained::Stopped(cp) => Ok(crate::Outcome::Stopped(cp)),
+    }
 }

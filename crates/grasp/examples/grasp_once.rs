@@ -49,8 +49,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
         precision: local_linear_map::Precision::F64,
+        dv_damping: 0.0,
+        exploration: 0.0,
     }
-    .check::<8, 5>()?;
+    .check::<nalgebra::U8, nalgebra::U5>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut learner = Learner::new(&controller, &slid, |rng| world.sample_cylinder(rng), &mut rng)
         .map_err(|e| e.to_string())?;

@@ -2,8 +2,8 @@
 //! cylinders, and the true errors of a posture, which only the world knows.
 
 use kinematics::{Arm, WristArm};
-use local_linear_map::Plant;
-use nalgebra::{SVector, Vector4};
+use local_linear_map::{Dims, Plant};
+use nalgebra::{DefaultAllocator, Dim, OVector, SVector, U3, U4, U5, U8, Vector4};
 use rand::Rng;
 use stereo::{EndRule, ObservationError, StereoRig};
 
@@ -21,11 +21,12 @@ pub struct PostureError {
 
 /// A camera-observed arm in the world: a [`Plant`] whose targets are cylinders, with what a
 /// plant in a simulated world also knows, the true errors of a posture.
-pub trait WorldPlant<const IN: usize, const OUT: usize>:
-    Plant<IN, OUT, Target = Cylinder, Error = ObservationError>
+pub trait WorldPlant<I: Dim, O: Dim>: Plant<I, O, Target = Cylinder, Error = ObservationError>
+where
+    DefaultAllocator: Dims<I, O>,
 {
     /// The true errors of posture `joints` against `cylinder`, measured in the world.
-    fn posture_error(&self, cylinder: &Cylinder, joints: &SVector<f64, OUT>) -> PostureError;
+    fn posture_error(&self, cylinder: &Cylinder, joints: &OVector<f64, O>) -> PostureError;
 
     /// Whether observations are exact (no noise, no pixel grid): the same cylinder then always
     /// gives the same signal.
@@ -41,9 +42,9 @@ pub trait WorldPlant<const IN: usize, const OUT: usize>:
     fn effector_signal_and_error<R: Rng + ?Sized>(
         &self,
         cylinder: &Cylinder,
-        joints: &SVector<f64, OUT>,
+        joints: &OVector<f64, O>,
         rng: &mut R,
-    ) -> Result<(SVector<f64, IN>, PostureError), ObservationError> {
+    ) -> Result<(OVector<f64, I>, PostureError), ObservationError> {
         Ok((self.effector_signal(joints, rng)?, self.posture_error(cylinder, joints)))
     }
 }
@@ -86,7 +87,7 @@ impl GripperPlant<'_> {
     }
 }
 
-impl Plant<8, 5> for GripperPlant<'_> {
+impl Plant<U8, U5> for GripperPlant<'_> {
     type Target = Cylinder;
     type Error = ObservationError;
 
@@ -111,7 +112,7 @@ impl Plant<8, 5> for GripperPlant<'_> {
     }
 }
 
-impl WorldPlant<8, 5> for GripperPlant<'_> {
+impl WorldPlant<U8, U5> for GripperPlant<'_> {
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 5>) -> PostureError {
         self.pose_error(c, &self.arm.forward(joints))
     }
@@ -142,7 +143,7 @@ pub struct WristPlant<'a> {
     pub rig: &'a StereoRig,
 }
 
-impl Plant<4, 3> for WristPlant<'_> {
+impl Plant<U4, U3> for WristPlant<'_> {
     type Target = Cylinder;
     type Error = ObservationError;
 
@@ -163,7 +164,7 @@ impl Plant<4, 3> for WristPlant<'_> {
     }
 }
 
-impl WorldPlant<4, 3> for WristPlant<'_> {
+impl WorldPlant<U4, U3> for WristPlant<'_> {
     fn posture_error(&self, c: &Cylinder, joints: &SVector<f64, 3>) -> PostureError {
         PostureError { position: (self.arm.forward(joints).wrist - c.centre).norm(), orientation_deg: None }
     }

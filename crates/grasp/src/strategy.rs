@@ -10,6 +10,7 @@ use rand::Rng;
 use serde::Serialize;
 
 use local_linear_map::{Learner, Plant};
+use nalgebra::{U5, U8};
 
 use crate::collision::{ArmPart, PathCollision, cylinder_capsule, path_collision, posture_collision};
 use crate::{Cylinder, GraspStrategy, GripperPlant, PostureError, Transit, TrialError, World, WorldPlant};
@@ -92,7 +93,7 @@ pub fn gain(strategy: &GraspStrategy, approach: Approach, n: usize) -> f64 {
 /// If the cameras cannot see the cylinder or the arm.
 #[allow(clippy::too_many_arguments)]
 pub fn grasp<R: Rng + ?Sized>(
-    learner: &Learner<8, 5>,
+    learner: &Learner<U8, U5>,
     slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,
@@ -252,7 +253,7 @@ pub struct GraspStats {
 /// Grasps every cylinder of `tests` and gathers the statistics; also returns the outcomes.
 #[allow(clippy::too_many_arguments)]
 pub fn grasp_stats<R: Rng + ?Sized>(
-    learner: &Learner<8, 5>,
+    learner: &Learner<U8, U5>,
     slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,
@@ -269,7 +270,7 @@ pub fn grasp_stats<R: Rng + ?Sized>(
 /// caller that must honour an interrupt within a grasp's time).
 #[allow(clippy::too_many_arguments)]
 pub fn grasp_stats_until<R: Rng + ?Sized>(
-    learner: &Learner<8, 5>,
+    learner: &Learner<U8, U5>,
     slid: &GripperPlant<'_>,
     centre: &GripperPlant<'_>,
     world: &World,

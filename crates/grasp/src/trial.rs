@@ -3,8 +3,8 @@
 
 use std::cell::Cell;
 
-use local_linear_map::{CorrectionGain, Learner, Plant};
-use nalgebra::SVector;
+use local_linear_map::{CorrectionGain, Dims, Learner, Plant};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use rand::Rng;
 use stereo::ObservationError;
 
@@ -14,15 +14,20 @@ use crate::{Cylinder, PostureError, WorldPlant};
 pub type TrialError = local_linear_map::TrialError<ObservationError>;
 
 /// A trial without learning and its true errors.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrialOutcome<const IN: usize, const OUT: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialOutcome<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// What the learner did.
-    pub trial: local_linear_map::Trial<IN, OUT>,
+    pub trial: local_linear_map::Trial<I, O>,
     /// Errors after the gross move.
     pub gross_error: PostureError,
     /// Errors after the corrective moves.
     pub error: PostureError,
 }
+
+impl<const I: usize, const O: usize> Copy for TrialOutcome<nalgebra::Const<I>, nalgebra::Const<O>> {}
 
 /// A plant that also measures the error of the first posture it is asked to observe (the
 /// gross move's), sharing the forward kinematics with the observation.
@@ -32,7 +37,10 @@ struct MeasureFirst<'a, P> {
     first: Cell<Option<PostureError>>,
 }
 
-impl<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>> Plant<IN, OUT> for MeasureFirst<'_, P> {
+impl<I: Dim, O: Dim, P: WorldPlant<I, O>> Plant<I, O> for MeasureFirst<'_, P>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     type Target = Cylinder;
     type Error = ObservationError;
 
@@ -40,15 +48,15 @@ impl<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>> Plant<IN, OUT> f
         &self,
         target: &Cylinder,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, ObservationError> {
+    ) -> Result<OVector<f64, I>, ObservationError> {
         self.plant.target_signal(target, rng)
     }
 
     fn effector_signal<R: Rng + ?Sized>(
         &self,
-        joints: &SVector<f64, OUT>,
+        joints: &OVector<f64, O>,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, ObservationError> {
+    ) -> Result<OVector<f64, I>, ObservationError> {
         if self.first.get().is_some() {
             return self.plant.effector_signal(joints, rng);
         }
@@ -64,14 +72,17 @@ impl<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>> Plant<IN, OUT> f
 ///
 /// # Errors
 /// If the cameras cannot see the arm, or a signal is not finite.
-pub fn measured_trial<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>, R: Rng + ?Sized>(
-    learner: &Learner<IN, OUT>,
+pub fn measured_trial<I: Dim, O: Dim, P: WorldPlant<I, O>, R: Rng + ?Sized>(
+    learner: &Learner<I, O>,
     plant: &P,
     cylinder: &Cylinder,
-    u: &SVector<f64, IN>,
+    u: &OVector<f64, I>,
     corrections: usize,
     rng: &mut R,
-) -> Result<TrialOutcome<IN, OUT>, TrialError> {
+) -> Result<TrialOutcome<I, O>, TrialError>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     measured_trial_reporting(
         learner,
         plant,
@@ -98,22 +109,20 @@ pub fn measured_trial<const IN: usize, const OUT: usize, P: WorldPlant<IN, OUT>,
 /// If `errors` is shorter than `report`.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub fn measured_trial_reporting<
-    const IN: usize,
-    const OUT: usize,
-    P: WorldPlant<IN, OUT>,
-    R: Rng + ?Sized,
->(
-    learner: &Learner<IN, OUT>,
+pub fn measured_trial_reporting<I: Dim, O: Dim, P: WorldPlant<I, O>, R: Rng + ?Sized>(
+    learner: &Learner<I, O>,
     plant: &P,
     cylinder: &Cylinder,
-    u: &SVector<f64, IN>,
+    u: &OVector<f64, I>,
     corrections: usize,
     gain: CorrectionGain,
     report: &[usize],
     errors: &mut [PostureError],
     rng: &mut R,
-) -> Result<TrialOutcome<IN, OUT>, TrialError> {
+) -> Result<TrialOutcome<I, O>, TrialError>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     assert!(errors.len() >= report.len(), "one error slot per reported number of corrections");
     let measuring = MeasureFirst { plant, cylinder, first: Cell::new(None) };
     let total = report.last().copied().map_or(corrections, |k| k.max(corrections));

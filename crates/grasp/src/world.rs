@@ -100,9 +100,11 @@ pub fn random_unit_vector<R: Rng + ?Sized>(rng: &mut R) -> Vector3<f64> {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldConfig {
-    /// Shoulder and links.
+    /// Shoulder and links (the default arm's if absent: a world for another arm leaves them out).
+    #[serde(default)]
     pub links: LinkGeometry,
-    /// Gripper (ignored by the arm without gripper).
+    /// Gripper (ignored by the arm without gripper; the default if absent).
+    #[serde(default)]
     pub gripper: GripperGeometry,
     /// Camera 1 and camera 2.
     pub cameras: [CameraSpec; 2],

@@ -7,7 +7,7 @@
 use divan::counter::BytesCount;
 use divan::{Bencher, black_box};
 use local_linear_map::{Estimate, Kernel, LocalLinearMaps};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{SMatrix, SVector, U5, U8};
 use nested_som::NodeWeights;
 
 fn main() {
@@ -16,9 +16,9 @@ fn main() {
 
 /// `leaves` maps, an estimate, dense output weights (every leaf takes part, as in the exact
 /// update) and the bytes an update reads and writes.
-fn setup(leaves: usize) -> (LocalLinearMaps<8, 5>, Estimate<8, 5>, NodeWeights, BytesCount) {
+fn setup(leaves: usize) -> (LocalLinearMaps<U8, U5>, Estimate<U8, U5>, NodeWeights, BytesCount) {
     let maps =
-        LocalLinearMaps::<8, 5>::new(leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
+        LocalLinearMaps::new(U8, U5, leaves, |i| (SVector::repeat(i as f64 * 1e-3), SMatrix::repeat(0.1)));
     let estimate = Estimate { phi: SVector::repeat(0.5), a: Some(SMatrix::repeat(0.2)) };
     let outputs = NodeWeights::dense((0..leaves).map(|i| (-(i as f64) * 1e-3).exp()).collect());
     let bytes = BytesCount::new(2 * leaves * (5 + 40) * std::mem::size_of::<f64>());

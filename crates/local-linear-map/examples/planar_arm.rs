@@ -5,7 +5,7 @@
 //! Run with `cargo run --release -p local-linear-map --example planar_arm`.
 
 use local_linear_map::{ControllerParams, Learner, LevelInit, LevelParams, NetworkParams, Plant, TrialError};
-use nalgebra::{Point2, SVector, Vector2};
+use nalgebra::{Point2, SVector, U2, Vector2};
 use nested_som::Schedule;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
@@ -29,7 +29,7 @@ impl PlanarArm {
     }
 }
 
-impl Plant<2, 2> for PlanarArm {
+impl Plant<U2, U2> for PlanarArm {
     type Target = Point2<f64>;
     type Error = std::convert::Infallible;
 
@@ -53,7 +53,7 @@ impl Plant<2, 2> for PlanarArm {
 /// Mean distance from hand to target over `targets`, after the gross move and `corrections`
 /// corrective moves.
 fn mean_error(
-    learner: &Learner<2, 2>,
+    learner: &Learner<U2, U2>,
     arm: &PlanarArm,
     targets: &[Point2<f64>],
     corrections: usize,
@@ -92,8 +92,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
         precision: local_linear_map::Precision::F64,
+        dv_damping: 0.0,
+        exploration: 0.0,
     };
-    let config = params.check::<2, 2>()?;
+    let config = params.check::<U2, U2>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut learner =
         Learner::new(&config, &arm, |rng| arm.random_target(rng), &mut rng).map_err(|e| format!("{e:?}"))?;
@@ -104,11 +106,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "planar two-link arm, 8x8 map, {steps} steps; mean hand-to-target distance, % of the reach {reach}:"
     );
     println!("{:>6} {:>12} {:>12} {:>12}", "step", "gross move", "1 correction", "3 corrections");
-    let report = |learner: &Learner<2, 2>, rng: &mut ChaCha8Rng| -> Result<(), Box<dyn std::error::Error>> {
-        let mut e = |k| mean_error(learner, &arm, &tests, k, rng).map(|e| 100.0 * e / reach);
-        println!("{:>6} {:>12.3} {:>12.3} {:>12.3}", learner.step(), e(0)?, e(1)?, e(3)?);
-        Ok(())
-    };
+    let report =
+        |learner: &Learner<U2, U2>, rng: &mut ChaCha8Rng| -> Result<(), Box<dyn std::error::Error>> {
+            let mut e = |k| mean_error(learner, &arm, &tests, k, rng).map(|e| 100.0 * e / reach);
+            println!("{:>6} {:>12.3} {:>12.3} {:>12.3}", learner.step(), e(0)?, e(1)?, e(3)?);
+            Ok(())
+        };
     report(&learner, &mut rng)?;
     while learner.step() < steps {
         let target = arm.random_target(&mut rng);

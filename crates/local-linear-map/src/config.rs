@@ -3,83 +3,15 @@
 //! turns it into a [`ControllerConfig`], the only form a [`crate::Learner`] takes, so nothing
 //! downstream validates again.
 
-use std::ops::Range;
-
-use nalgebra::SVector;
-use nested_som::{HierarchySpec, LevelSpec, Schedule, SharedSlice};
+use nalgebra::{DefaultAllocator, Dim, Dyn, OVector, U1};
+use nested_som::{HierarchySpec, Schedule, SharedSlice};
 use serde::{Deserialize, Serialize};
 
-use crate::{ConfigError, LearningRule, NeighbourTargets, Precision};
+use crate::{ConfigError, Dims, LearningRule, NeighbourTargets, Precision};
 
-/// How a level's weights start.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum LevelInit {
-    /// Each node at the level's slice of the signal of a random target (for the position
-    /// levels of the arm: the images of a random workspace point).
-    Samples,
-    /// Each component uniform in `[low, high)`.
-    Uniform {
-        /// Lower bound.
-        low: f64,
-        /// Upper bound.
-        high: f64,
-    },
-}
+mod network;
 
-/// One level of the network: its lattice, the slice of the signal it sees, its schedules and
-/// how its weights start.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LevelParams {
-    /// Lattice shape.
-    pub shape: Vec<usize>,
-    /// Slice of the signal the level sees.
-    pub input: Range<usize>,
-    /// Learning rate of the weights.
-    pub rate: Schedule,
-    /// Neighbourhood width for the weights.
-    pub width: Schedule,
-    /// Neighbourhood width for the outputs.
-    pub output_width: Schedule,
-    /// Initial weights.
-    pub init: LevelInit,
-}
-
-/// The network: levels top first, and the neighbourhood cut-off (0: exact).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NetworkParams {
-    /// Levels, top (coarsest) first.
-    pub levels: Vec<LevelParams>,
-    /// Neighbourhood weights below this are skipped; 0 is exact.
-    pub cutoff: f64,
-    /// Which level's weights a shared input component of a leaf's reference point `w~` takes
-    /// (deep hierarchies only: see [`nested_som::SharedSlice`]); the coarsest by default.
-    #[serde(default)]
-    pub shared_slice: SharedSlice,
-}
-
-impl NetworkParams {
-    /// The nested map's description for signals of dimension `input_dim`.
-    #[must_use]
-    pub fn hierarchy(&self, input_dim: usize) -> HierarchySpec {
-        HierarchySpec {
-            input_dim,
-            levels: self
-                .levels
-                .iter()
-                .map(|l| LevelSpec {
-                    shape: l.shape.clone(),
-                    input: l.input.clone(),
-                    rate: l.rate,
-                    width: l.width,
-                    output_width: l.output_width,
-                })
-                .collect(),
-        }
-    }
-}
+pub use network::{LevelInit, LevelParams, NetworkParams};
 
 /// Everything a learner needs, unchecked: the network, the output rate `eps'` of (12.11), the
 /// rule of (12.10), the initial outputs and matrices, and the number of training steps over
@@ -110,15 +42,39 @@ pub struct ControllerParams {
     /// How the outputs and matrices are stored; f64 by default.
     #[serde(default)]
     pub precision: Precision,
+    /// Added to `|dv|^2` in the denominator of the matrices' update (12.15),
+    /// `A* = A + (dphi - A dv) dv^T / (|dv|^2 + dv_damping)`, in `[0, MAX_DV_DAMPING]`; 0 (the
+    /// book's rule) by default. Why: the update divides by `|dv|^2`, so a move that barely
+    /// changes the signal (at a joint limit, near a singular posture) changes the matrix
+    /// enormously; on redundant arms that makes most runs diverge. `min_dv_norm2` skips the
+    /// smallest moves; the damping shrinks the update of the small ones above it.
+    #[serde(default)]
+    pub dv_damping: f64,
+    /// Standard deviation (rad) of Gaussian noise added to each joint of a training step's
+    /// corrective move, in `[0, MAX_EXPLORATION]`; 0 (the book's rule, and nothing drawn from
+    /// the random generator) by default. The noisy move is the one made and learned from
+    /// (`dphi = A (u~ - v~) + noise`, `dv` sensed after it). Why: every noise-free corrective
+    /// move lies in the column space of `A`, and the rank-one update changes `A` only within
+    /// it, so without exploration a leaf never learns the directions its own moves cannot show.
+    #[serde(default)]
+    pub exploration: f64,
 }
 
-/// A checked [`ControllerParams`] for signals of dimension `IN` and `OUT` joints. Made only by
-/// [`ControllerParams::check`]; fields private, so an invalid one cannot exist.
+/// A checked [`ControllerParams`] for signals of dimension `I` and `O` joints (each `Const`
+/// or `Dyn`). Made only by [`ControllerParams::check`] (or its variants); fields private, so
+/// an invalid one cannot exist.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ControllerConfig<const IN: usize, const OUT: usize> {
+pub struct ControllerConfig<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     params: ControllerParams,
     hierarchy: HierarchySpec,
-    initial_posture: SVector<f64, OUT>,
+    /// The signal dimension, equal to the hierarchy's input dimension.
+    inputs: I,
+    /// The number of joints, at least 1, equal to the initial posture's length.
+    joints: O,
+    initial_posture: OVector<f64, O>,
 }
 
 /// The largest initial output, output noise, matrix entry spread or uniform initial weight
@@ -126,6 +82,13 @@ pub struct ControllerConfig<const IN: usize, const OUT: usize> {
 /// range, and weights beyond it (signals are of order one) overflow the winner search's squared
 /// distances.
 pub const MAX_INITIAL: f64 = 100.0;
+
+/// The largest `dv_damping` accepted: signals are of order one, so `|dv|^2` is too, and a
+/// damping of 100 already shrinks every update of the matrices a hundredfold.
+pub const MAX_DV_DAMPING: f64 = 100.0;
+
+/// The largest `exploration` accepted (rad): noise of 10 rad a joint is a random posture.
+pub const MAX_EXPLORATION: f64 = 10.0;
 
 /// A learning rate must stay in `(0, 1]`: above 1 an update overshoots its target.
 fn check_rate(path: &str, rate: Schedule) -> Result<(), ConfigError> {
@@ -143,18 +106,55 @@ fn check_rate(path: &str, rate: Schedule) -> Result<(), ConfigError> {
 }
 
 impl ControllerParams {
-    /// Checks everything, for signals of dimension `IN` and `OUT` joints: steps, the network
-    /// (shapes, slices within `IN`, schedules, initial bounds, cut-off), the output rate, the
-    /// rule and the initial state.
+    /// Checks everything, for signals of dimension `I` and `O` joints: steps, the network
+    /// (shapes, slices within `I`, schedules, initial bounds, cut-off), the output rate, the
+    /// rule and the initial state. A `Const` dimension is checked against the params (a
+    /// level that reads past `I` names `input_dim`, an initial posture of another length than
+    /// `O` `initial_posture`); a `Dyn` one is taken from them: the signal dimension as the
+    /// largest end of a level's input slice, the joints as the initial posture's length (see
+    /// [`ControllerParams::check_dims`] to give them, [`ControllerParams::check_dyn`] for both
+    /// `Dyn`).
     ///
     /// # Errors
     /// The first problem, with its field path in these params (`network.levels[1].shape[0]`,
-    /// `initial_posture`); a level that reads past `IN` names `input_dim`.
-    pub fn check<const IN: usize, const OUT: usize>(self) -> Result<ControllerConfig<IN, OUT>, ConfigError> {
+    /// `initial_posture`).
+    pub fn check<I: Dim, O: Dim>(self) -> Result<ControllerConfig<I, O>, ConfigError>
+    where
+        DefaultAllocator: Dims<I, O>,
+    {
+        let inputs = I::try_to_usize()
+            .unwrap_or_else(|| self.network.levels.iter().map(|l| l.input.end).max().unwrap_or(0));
+        let joints = O::try_to_usize().unwrap_or(self.initial_posture.len());
+        self.check_dims(I::from_usize(inputs), O::from_usize(joints))
+    }
+
+    /// [`ControllerParams::check`] with both dimensions chosen at run time (`Dyn`), taken from
+    /// the params.
+    ///
+    /// # Errors
+    /// As [`ControllerParams::check`].
+    pub fn check_dyn(self) -> Result<ControllerConfig<Dyn, Dyn>, ConfigError> {
+        self.check::<Dyn, Dyn>()
+    }
+
+    /// [`ControllerParams::check`] for the given dimensions (`Const` or `Dyn(n)`): `inputs`
+    /// the signal dimension, `joints` the number of joints.
+    ///
+    /// # Errors
+    /// As [`ControllerParams::check`].
+    pub fn check_dims<I: Dim, O: Dim>(
+        self,
+        inputs: I,
+        joints: O,
+    ) -> Result<ControllerConfig<I, O>, ConfigError>
+    where
+        DefaultAllocator: Dims<I, O>,
+    {
+        let (input_dim, out) = (inputs.value(), joints.value());
         if self.steps == 0 {
             return Err(ConfigError::new("steps", "must be at least 1"));
         }
-        let hierarchy = self.network.hierarchy(IN);
+        let hierarchy = self.network.hierarchy(input_dim);
         hierarchy.validate().map_err(|e| {
             let e = ConfigError::from(e);
             if e.path == "input_dim" { e } else { e.under("network") }
@@ -194,11 +194,14 @@ impl ControllerParams {
             ));
         }
         ConfigError::finite_non_negative("min_dv_norm2", self.min_dv_norm2)?;
-        if self.initial_posture.len() != OUT {
+        if self.initial_posture.len() != out {
             return Err(ConfigError::new(
                 "initial_posture",
-                format!("{} angles for an arm of {OUT} joints", self.initial_posture.len()),
+                format!("{} angles for an arm of {out} joints", self.initial_posture.len()),
             ));
+        }
+        if out == 0 {
+            return Err(ConfigError::new("initial_posture", "empty: an arm needs at least one joint"));
         }
         if let Some(i) = self.initial_posture.iter().position(|v| !v.is_finite()) {
             return Err(ConfigError::new(format!("initial_posture[{i}]"), "not finite"));
@@ -228,19 +231,54 @@ impl ControllerParams {
                 format!("{:e} is larger than {MAX_INITIAL}", self.matrix_std),
             ));
         }
-        let initial_posture = SVector::<f64, OUT>::from_column_slice(&self.initial_posture);
-        Ok(ControllerConfig { params: self, hierarchy, initial_posture })
+        ConfigError::finite_non_negative("dv_damping", self.dv_damping)?;
+        if self.dv_damping > MAX_DV_DAMPING {
+            return Err(ConfigError::new(
+                "dv_damping",
+                format!(
+                    "{:e} is larger than {MAX_DV_DAMPING}: the matrices would learn nothing",
+                    self.dv_damping
+                ),
+            ));
+        }
+        ConfigError::finite_non_negative("exploration", self.exploration)?;
+        if self.exploration > MAX_EXPLORATION {
+            return Err(ConfigError::new(
+                "exploration",
+                format!(
+                    "{:e} rad is larger than {MAX_EXPLORATION}: the moves would be random",
+                    self.exploration
+                ),
+            ));
+        }
+        let initial_posture = OVector::<f64, O>::from_column_slice_generic(joints, U1, &self.initial_posture);
+        Ok(ControllerConfig { params: self, hierarchy, inputs, joints, initial_posture })
     }
 }
 
-impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
+impl<I: Dim, O: Dim> ControllerConfig<I, O>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// The params it was made from.
     #[must_use]
     pub fn params(&self) -> &ControllerParams {
         &self.params
     }
 
-    /// The nested map's description (input dimension `IN`).
+    /// The signal dimension `I`.
+    #[must_use]
+    pub fn inputs(&self) -> I {
+        self.inputs
+    }
+
+    /// The number of joints `O` (at least 1).
+    #[must_use]
+    pub fn joints(&self) -> O {
+        self.joints
+    }
+
+    /// The nested map's description (input dimension `I`).
     #[must_use]
     pub fn hierarchy(&self) -> &HierarchySpec {
         &self.hierarchy
@@ -275,13 +313,14 @@ impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
         LearningRule {
             delta1: self.params.delta1,
             min_dv_norm2: self.params.min_dv_norm2,
+            dv_damping: self.params.dv_damping,
             neighbour_targets: self.params.neighbour_targets,
         }
     }
 
     /// The posture all outputs start near.
     #[must_use]
-    pub fn initial_posture(&self) -> &SVector<f64, OUT> {
+    pub fn initial_posture(&self) -> &OVector<f64, O> {
         &self.initial_posture
     }
 
@@ -295,6 +334,13 @@ impl<const IN: usize, const OUT: usize> ControllerConfig<IN, OUT> {
     #[must_use]
     pub fn matrix_std(&self) -> f64 {
         self.params.matrix_std
+    }
+
+    /// Standard deviation (rad) of the exploration noise on a training step's corrective move
+    /// (0: none).
+    #[must_use]
+    pub fn exploration(&self) -> f64 {
+        self.params.exploration
     }
 
     /// Training steps, `t_max` of the schedules (at least 1).

@@ -16,7 +16,9 @@
 use std::ops::{AddAssign, Mul, Sub};
 use std::sync::OnceLock;
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+
+use crate::Dims;
 
 /// A stored value: f64, or f32 for [`crate::Precision::F32`].
 pub(crate) trait Value:
@@ -142,7 +144,10 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 }
 
 /// The dense update: leaf `r` moves by `c = rate h_r` toward `phi_star` and, if given,
-/// `a_star`. With `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero may be
+/// `a_star`; `phi` and `a` hold every leaf's `O` outputs and `O x I` matrix entries one leaf
+/// after the other (for `Const` dimensions the chunk lengths are constants of the compiled
+/// code, which unrolls each leaf's loops as it did over `SVector` and `SMatrix` arrays). With
+/// `skip_zero` (no value is `-0.0`), a leaf whose coefficient is zero may be
 /// left unread and unwritten: `v + 0 (t - v)` is `v` for every finite `v` but `-0.0`. In f32
 /// that is every leaf whose `rate h` is below [`F32_SMALLEST_COEFFICIENT`], late in chapter
 /// 12's training two leaves in three.
@@ -154,20 +159,28 @@ pub(crate) fn blend<T: Value>(v: &mut [T], target: &[T], c: T) {
 /// with gathers and scatters, in f32 1.7 times slower; and the loop over runs is slower than
 /// the plain one when there is little to skip.)
 #[inline(always)]
-fn dense<T: Value, const IN: usize, const OUT: usize>(
+#[allow(clippy::too_many_arguments)]
+fn dense<T: Value, I: Dim, O: Dim>(
+    (inputs, joints): (I, O),
     skip_zero: bool,
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
+    phi: &mut [T],
+    a: &mut [T],
     h: &[f64],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
+    phi_star: &[T],
+    a_star: Option<&[T]>,
     rate: f64,
 ) {
-    let n = h.len().min(phi.len()).min(a.len());
+    let (np, na) = (joints.value(), joints.value() * inputs.value());
+    if np == 0 {
+        return;
+    }
+    let dims = (inputs, joints);
+    let n = h.len().min(phi.len() / np);
+    let n = a.len().checked_div(na).map_or(n, |leaves| n.min(leaves));
     // A count first (the compiler vectorises it): in f64 there is almost never a zero to skip.
     let zero = |h: &&f64| T::is_zero_coefficient(rate * **h);
     if !skip_zero || 4 * h[..n].iter().filter(zero).count() < n {
-        dense_all(phi, a, h, phi_star, a_star, rate);
+        dense_all(dims, phi, a, h, phi_star, a_star, rate);
         return;
     }
     let mut first = 0;
@@ -179,14 +192,16 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
             moving |= u64::from(!T::is_zero_coefficient(rate * h)) << i;
         }
         if 4 * (len - moving.count_ones() as usize) < len {
-            dense_all(&mut phi[first..end], &mut a[first..end], &h[first..end], phi_star, a_star, rate);
+            let (p, m) = (&mut phi[first * np..end * np], &mut a[first * na..end * na]);
+            dense_all(dims, p, m, &h[first..end], phi_star, a_star, rate);
         } else {
             while moving != 0 {
                 let start = moving.trailing_zeros() as usize;
                 // The run ends at the first clear bit above `start` (64 if none).
                 let run = (!(moving >> start)).trailing_zeros() as usize;
                 let (from, to) = (first + start, first + start + run);
-                dense_all(&mut phi[from..to], &mut a[from..to], &h[from..to], phi_star, a_star, rate);
+                let (p, m) = (&mut phi[from * np..to * np], &mut a[from * na..to * na]);
+                dense_all(dims, p, m, &h[from..to], phi_star, a_star, rate);
                 moving = if start + run >= 64 { 0 } else { moving & (u64::MAX << (start + run)) };
             }
         }
@@ -194,60 +209,75 @@ fn dense<T: Value, const IN: usize, const OUT: usize>(
     }
 }
 
-/// Every leaf of `phi` and `a` moved (12.11) by `rate h_r`.
+/// Every leaf of `phi` and `a` (one leaf's `O` outputs, and `O x I` matrix entries, after
+/// the other) moved (12.11) by `rate h_r`.
 #[inline(always)]
-fn dense_all<T: Value, const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
+fn dense_all<T: Value, I: Dim, O: Dim>(
+    (inputs, joints): (I, O),
+    phi: &mut [T],
+    a: &mut [T],
     h: &[f64],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
+    phi_star: &[T],
+    a_star: Option<&[T]>,
     rate: f64,
 ) {
-    match a_star {
+    let (np, na) = (joints.value(), joints.value() * inputs.value());
+    // The targets cut to their lengths, so that each leaf's loops have a length the compiler
+    // knows for `Const` dimensions.
+    let phi_star = &phi_star[..np];
+    match a_star.filter(|_| na > 0) {
         Some(a_star) => {
-            for ((phi, a), &h) in phi.iter_mut().zip(a.iter_mut()).zip(h) {
+            let a_star = &a_star[..na];
+            for ((phi, a), &h) in phi.chunks_exact_mut(np).zip(a.chunks_exact_mut(na)).zip(h) {
                 let c = T::coefficient(rate * h);
-                blend(phi.as_mut_slice(), phi_star.as_slice(), c);
-                blend(a.as_mut_slice(), a_star.as_slice(), c);
+                blend(phi, phi_star, c);
+                blend(a, a_star, c);
             }
         }
         None => {
-            for (phi, &h) in phi.iter_mut().zip(h) {
-                blend(phi.as_mut_slice(), phi_star.as_slice(), T::coefficient(rate * h));
+            for (phi, &h) in phi.chunks_exact_mut(np).zip(h) {
+                blend(phi, phi_star, T::coefficient(rate * h));
             }
         }
     }
 }
 
-/// `A v`, computed as nalgebra's `A * v` computes it, column by column,
+/// `A v` for `A` the `O x I` matrix `a` (column-major, in its storage precision, widened
+/// exactly), computed as nalgebra's `A * v` computes it for fixed sizes, column by column,
 /// `y = A_0 v_0; y = A_j v_j + y` for `j = 1, 2, ...` (so the bits are the same), without its
-/// general loops: inlined, each row's sums independent.
+/// general loops: inlined, each row's sums independent; for `Dyn` the same operations in the
+/// same order, so fixed and run-time sizes give the same bits.
+///
+/// # Panics
+/// If `a` holds fewer than `O I` values.
 #[inline(always)]
-pub(crate) fn mat_vec<T: Value, const IN: usize, const OUT: usize>(
-    a: &SMatrix<T, OUT, IN>,
-    v: &SVector<f64, IN>,
-) -> SVector<f64, OUT> {
-    let mut y = [0.0; OUT];
-    if IN == 0 {
-        return SVector::from(y);
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn mat_vec<T: Value, I: Dim, O: Dim>(a: &[T], v: &OVector<f64, I>, joints: O) -> OVector<f64, O>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    let mut y = OVector::<f64, O>::zeros_generic(joints, U1);
+    let (no, ni) = (joints.value(), v.shape_generic().0.value());
+    if ni == 0 {
+        return y;
     }
-    // Loops of constant length over the column-major values, which the compiler unrolls and
-    // vectorises whole (the iterator chain it was written as before kept a loop a column).
-    let a = a.as_slice();
-    #[allow(clippy::needless_range_loop)]
-    for i in 0..OUT {
-        y[i] = a[i].to_f64() * v[0];
+    // Loops of constant length (for `Const`) over the column-major values, which the compiler
+    // unrolls and vectorises whole (the iterator chain it was written as before kept a loop a
+    // column).
+    let a = &a[..no * ni];
+    let v = &v.as_slice()[..ni];
+    let ys = &mut y.as_mut_slice()[..no];
+    for i in 0..no {
+        ys[i] = a[i].to_f64() * v[0];
     }
-    for j in 1..IN {
+    for j in 1..ni {
         let vj = v[j];
-        #[allow(clippy::needless_range_loop)]
-        for i in 0..OUT {
+        for i in 0..no {
             // nalgebra adds `A_j v_j + y`; addition commutes exactly.
-            y[i] += a[j * OUT + i].to_f64() * vj;
+            ys[i] += a[j * no + i].to_f64() * vj;
         }
     }
-    SVector::from(y)
+    y
 }
 
 /// `dense` compiled with a CPU feature enabled: `with_feature!(name, "feature")`.
@@ -255,16 +285,18 @@ macro_rules! with_feature {
     ($name:ident, $feature:literal) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
-        fn $name<T: Value, const IN: usize, const OUT: usize>(
+        #[allow(clippy::too_many_arguments)]
+        fn $name<T: Value, I: Dim, O: Dim>(
+            dims: (I, O),
             skip_zero: bool,
-            phi: &mut [SVector<T, OUT>],
-            a: &mut [SMatrix<T, OUT, IN>],
+            phi: &mut [T],
+            a: &mut [T],
             h: &[f64],
-            phi_star: &SVector<T, OUT>,
-            a_star: Option<&SMatrix<T, OUT, IN>>,
+            phi_star: &[T],
+            a_star: Option<&[T]>,
             rate: f64,
         ) {
-            dense(skip_zero, phi, a, h, phi_star, a_star, rate);
+            dense(dims, skip_zero, phi, a, h, phi_star, a_star, rate);
         }
     };
 }
@@ -272,30 +304,32 @@ macro_rules! with_feature {
 with_feature!(dense_avx2, "avx2");
 with_feature!(dense_avx512, "avx512f");
 
-/// The dense output update with `kernel` (the portable one if the CPU lacks it).
+/// The dense output update with `kernel` (the portable one if the CPU lacks it), over the
+/// leaves' flat arrays of `dims = (I, O)` (see [`dense`]).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn adapt_dense<T: Value, const IN: usize, const OUT: usize>(
+pub(crate) fn adapt_dense<T: Value, I: Dim, O: Dim>(
     kernel: Kernel,
+    dims: (I, O),
     skip_zero: bool,
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
+    phi: &mut [T],
+    a: &mut [T],
     h: &[f64],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
+    phi_star: &[T],
+    a_star: Option<&[T]>,
     rate: f64,
 ) {
     match kernel {
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
             // SAFETY: the CPU has AVX-512F, checked just above.
-            unsafe { dense_avx512(skip_zero, phi, a, h, phi_star, a_star, rate) }
+            unsafe { dense_avx512(dims, skip_zero, phi, a, h, phi_star, a_star, rate) }
         }
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
             // SAFETY: the CPU has AVX2, checked just above.
-            unsafe { dense_avx2(skip_zero, phi, a, h, phi_star, a_star, rate) }
+            unsafe { dense_avx2(dims, skip_zero, phi, a, h, phi_star, a_star, rate) }
         }
-        _ => dense(skip_zero, phi, a, h, phi_star, a_star, rate),
+        _ => dense(dims, skip_zero, phi, a, h, phi_star, a_star, rate),
     }
 }
 

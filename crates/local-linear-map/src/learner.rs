@@ -2,56 +2,76 @@
 //! maps, trained from the plant's own gross and corrective moves (section 12.5), and the trial
 //! (gross move and corrections, no learning).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use nested_som::{Neighbourhood, NestedSom, Schedule, SharedSlice, Winner};
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
+mod step;
 mod trial;
 
-pub use trial::{CorrectionGain, Trial};
+pub use trial::{BACKTRACK_HALVINGS, CorrectionGain, Trial};
 
 use crate::{
-    ConfigError, ControllerConfig, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps,
-    NeighbourTargets, Plant, ScheduleRestart, TrialError,
+    ConfigError, ControllerConfig, Dims, InitError, LearnerState, LearningRule, LevelInit, LocalLinearMaps,
+    Plant, ScheduleRestart, TrialError,
 };
 
 /// How many targets in a row a level initialised from samples draws before it gives up.
 pub const INIT_DRAWS: usize = 1000;
 
 /// `v` if every component is finite.
-fn finite<const N: usize, E>(v: SVector<f64, N>) -> Result<SVector<f64, N>, TrialError<E>> {
+fn finite<D: Dim, E>(v: OVector<f64, D>) -> Result<OVector<f64, D>, TrialError<E>>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D>,
+{
     if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(TrialError::NotFinite) }
 }
 
-/// The signal of the end effector in posture `joints`, checked finite.
-fn observe_effector<const IN: usize, const OUT: usize, P: Plant<IN, OUT>, R: Rng + ?Sized>(
+/// A plant's signal `v`, checked of the learner's dimension `inputs` (for `Const` dimensions
+/// a comparison of constants, compiled away) and finite.
+///
+/// # Panics
+/// If a plant of `Dyn` dimensions gives a signal of another length than its config's.
+#[track_caller]
+fn signal<I: Dim, E>(v: OVector<f64, I>, inputs: I) -> Result<OVector<f64, I>, TrialError<E>>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<I>,
+{
+    assert_eq!(v.nrows(), inputs.value(), "the plant's signal has another dimension than the learner's");
+    finite(v)
+}
+
+/// The signal of the end effector in posture `joints`, checked finite and of dimension
+/// `inputs`.
+fn observe_effector<I: Dim, O: Dim, P: Plant<I, O>, R: Rng + ?Sized>(
     plant: &P,
-    joints: &SVector<f64, OUT>,
+    inputs: I,
+    joints: &OVector<f64, O>,
     rng: &mut R,
-) -> Result<SVector<f64, IN>, TrialError<P::Error>> {
-    finite(plant.effector_signal(joints, rng).map_err(TrialError::EffectorUnseen)?)
+) -> Result<OVector<f64, I>, TrialError<P::Error>>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    signal(plant.effector_signal(joints, rng).map_err(TrialError::EffectorUnseen)?, inputs)
 }
 
-/// A target's signal, the winner, the gross move and the effector's signal after it.
-struct GrossObserved<const IN: usize, const OUT: usize> {
-    u: SVector<f64, IN>,
-    leaf: usize,
-    winner: Winner,
-    phi_i: SVector<f64, OUT>,
-    v_i: SVector<f64, IN>,
-}
-
-/// A nested Kohonen map with local linear maps on its leaves: `IN` the signal dimension, `OUT`
-/// the number of joints. It learns from any [`Plant`] of those dimensions and knows nothing
-/// of what the plant is.
+/// A nested Kohonen map with local linear maps on its leaves: `I` the signal dimension, `O`
+/// the number of joints, each `Const` (fixed at compile time: `Learner<U8, U5>`) or `Dyn`
+/// (chosen at run time, from the config). It learns from any [`Plant`] of those dimensions
+/// and knows nothing of what the plant is.
 #[derive(Clone, Debug)]
-pub struct Learner<const IN: usize, const OUT: usize> {
+pub struct Learner<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     som: NestedSom,
-    maps: LocalLinearMaps<IN, OUT>,
+    maps: LocalLinearMaps<I, O>,
     /// Scratch of the adaptation step, allocated once.
     nb: Neighbourhood,
     rule: LearningRule,
+    /// Standard deviation of the noise on a training step's corrective move (0: none drawn).
+    exploration: f64,
     /// Which level's weights a shared component of a reference point takes.
     shared: SharedSlice,
     output_rate: Schedule,
@@ -63,10 +83,13 @@ pub struct Learner<const IN: usize, const OUT: usize> {
     restart: Option<ScheduleRestart>,
     /// `u~ - v~_f` of the last training step: the signal error left after its corrective move
     /// (NaN before the first step).
-    residual: SVector<f64, IN>,
+    residual: OVector<f64, I>,
 }
 
-impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
+impl<I: Dim, O: Dim> Learner<I, O>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// A learner in its initial state, drawn from `rng`: each level's weights as its
     /// [`LevelInit`] says (`Samples`: the signal of a target from `sample_target`, drawn
     /// again while the plant cannot sense it), outputs at the initial posture plus Gaussian
@@ -75,8 +98,8 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
     /// # Errors
     /// If a level is initialised from samples and [`INIT_DRAWS`] targets in a row cannot be
     /// sensed.
-    pub fn new<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        config: &ControllerConfig<IN, OUT>,
+    pub fn new<P: Plant<I, O>, R: Rng + ?Sized>(
+        config: &ControllerConfig<I, O>,
         plant: &P,
         mut sample_target: impl FnMut(&mut R) -> P::Target,
         rng: &mut R,
@@ -96,6 +119,11 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                         for _ in 0..INIT_DRAWS {
                             match plant.target_signal(&sample_target(rng), rng) {
                                 Ok(s) => {
+                                    assert_eq!(
+                                        s.len(),
+                                        out.len(),
+                                        "the plant's signal has another dimension than the learner's"
+                                    );
                                     out.copy_from_slice(s.as_slice());
                                     return;
                                 }
@@ -110,22 +138,26 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                 }
             }
         }
-        let posture = *config.initial_posture();
+        let posture = config.initial_posture();
         let (noise, std) = (config.posture_noise(), config.matrix_std());
-        let maps = LocalLinearMaps::new(som.leaf_count(), |_| {
-            let phi =
-                posture + SVector::<f64, OUT>::from_fn(|_, _| noise * rng.sample::<f64, _>(StandardNormal));
-            let a = SMatrix::<f64, OUT, IN>::from_fn(|_, _| std * rng.sample::<f64, _>(StandardNormal));
-            (phi, a)
-        })
-        .with_precision(config.params().precision);
+        // Per leaf the output's noise, then the matrix's entries column by column.
+        let maps =
+            LocalLinearMaps::from_fn(config.inputs(), config.joints(), som.leaf_count(), |_, phi, a| {
+                for (p, &x) in phi.iter_mut().zip(posture.iter()) {
+                    *p = x + noise * rng.sample::<f64, _>(StandardNormal);
+                }
+                for v in a {
+                    *v = std * rng.sample::<f64, _>(StandardNormal);
+                }
+            })
+            .with_precision(config.params().precision);
         Ok(Self::assemble(config, som, maps, 0, None))
     }
 
     fn assemble(
-        config: &ControllerConfig<IN, OUT>,
+        config: &ControllerConfig<I, O>,
         som: NestedSom,
-        maps: LocalLinearMaps<IN, OUT>,
+        maps: LocalLinearMaps<I, O>,
         step: usize,
         restart: Option<ScheduleRestart>,
     ) -> Self {
@@ -135,25 +167,21 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             maps,
             nb,
             rule: config.rule(),
+            exploration: config.exploration(),
             shared: config.shared_slice(),
             output_rate: config.output_rate(),
             step,
             steps_total: config.steps(),
             restart,
-            residual: SVector::repeat(f64::NAN),
+            residual: OVector::from_element_generic(config.inputs(), U1, f64::NAN),
         }
     }
 
     /// The learned state, for a checkpoint or a saved result.
     #[must_use]
     pub fn state(&self) -> LearnerState {
-        LearnerState {
-            som: self.som.clone(),
-            phi: self.maps.iter().flat_map(|(p, _)| p.as_slice().to_vec()).collect(),
-            matrices: self.maps.iter().flat_map(|(_, m)| m.as_slice().to_vec()).collect(),
-            step: self.step,
-            restart: self.restart,
-        }
+        let (phi, matrices) = self.maps.to_flat();
+        LearnerState { som: self.som.clone(), phi, matrices, step: self.step, restart: self.restart }
     }
 
     /// A learner of `config` in the learned state `state` (see [`Learner::state`]).
@@ -161,7 +189,8 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
     /// # Errors
     /// If the state does not fit the config (another network, wrong array lengths, values
     /// that are not finite, a step past the config's steps), with the field path in the state.
-    pub fn from_state(config: &ControllerConfig<IN, OUT>, state: LearnerState) -> Result<Self, ConfigError> {
+    pub fn from_state(config: &ControllerConfig<I, O>, state: LearnerState) -> Result<Self, ConfigError> {
+        let (inputs, joints) = (config.inputs().value(), config.joints().value());
         let som = state.som;
         if som.spec() != *config.hierarchy() {
             return Err(ConfigError::new("som", "the saved network is not the config's network"));
@@ -173,11 +202,11 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
             ));
         }
         let leaves = som.leaf_count();
-        if state.phi.len() != leaves * OUT || state.matrices.len() != leaves * OUT * IN {
+        if state.phi.len() != leaves * joints || state.matrices.len() != leaves * joints * inputs {
             return Err(ConfigError::new(
                 "",
                 format!(
-                    "{} outputs and {} matrix entries for {leaves} leaves of {OUT} joints and {IN} inputs",
+                    "{} outputs and {} matrix entries for {leaves} leaves of {joints} joints and {inputs} inputs",
                     state.phi.len(),
                     state.matrices.len()
                 ),
@@ -191,10 +220,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
                 format!("from {} must be in [0, 1] and over {} at least 1", r.from, r.over),
             ));
         }
-        let phi = state.phi.chunks_exact(OUT).map(SVector::<f64, OUT>::from_column_slice).collect();
-        let a =
-            state.matrices.chunks_exact(OUT * IN).map(SMatrix::<f64, OUT, IN>::from_column_slice).collect();
-        let maps = LocalLinearMaps::from_parts(phi, a)
+        let maps = LocalLinearMaps::from_parts(config.inputs(), config.joints(), state.phi, state.matrices)
             .map_err(|e| ConfigError::new("", e.message))?
             .with_precision(config.params().precision);
         Ok(Self::assemble(config, som, maps, state.step, state.restart))
@@ -208,7 +234,7 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
 
     /// The local linear maps.
     #[must_use]
-    pub fn maps(&self) -> &LocalLinearMaps<IN, OUT> {
+    pub fn maps(&self) -> &LocalLinearMaps<I, O> {
         &self.maps
     }
 
@@ -269,120 +295,23 @@ impl<const IN: usize, const OUT: usize> Learner<IN, OUT> {
     /// before the first step): what the learner sees of its own accuracy, for detecting that
     /// the plant changed.
     #[must_use]
-    pub fn last_residual(&self) -> &SVector<f64, IN> {
+    pub fn last_residual(&self) -> &OVector<f64, I> {
         &self.residual
     }
 
     /// Winner and gross move for the target signal `u`.
-    fn gross_move(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>, Winner) {
+    fn gross_move(&self, u: &OVector<f64, I>) -> (usize, OVector<f64, O>, Winner) {
         let winner = self.som.winner(u.as_slice());
         let leaf = winner.leaf();
-        let mut prototype = SVector::<f64, IN>::zeros();
+        let mut prototype = OVector::<f64, I>::zeros_generic(self.maps.inputs(), U1);
         self.som.prototype_into_by(leaf, prototype.as_mut_slice(), self.shared);
         (leaf, self.maps.gross_move(leaf, u, &prototype), winner)
     }
 
     /// Winner and gross move (12.8) for the target signal `u`: the leaf and the joint angles.
     #[must_use]
-    pub fn gross(&self, u: &SVector<f64, IN>) -> (usize, SVector<f64, OUT>) {
+    pub fn gross(&self, u: &OVector<f64, I>) -> (usize, OVector<f64, O>) {
         let (leaf, phi, _) = self.gross_move(u);
         (leaf, phi)
-    }
-
-    /// One training step on `target` (section 12.5): sense it, find the winner, make the gross
-    /// move (12.8) and one corrective move (12.9), sense both, estimate `phi*`, `A*` (12.10)
-    /// and adapt the map (12.4)-(12.6) and the outputs (12.11). Returns the winning leaf. Does
-    /// not allocate.
-    ///
-    /// # Errors
-    /// If the plant cannot sense the target or its effector, or a signal is not finite;
-    /// nothing is learned then.
-    pub fn train_step<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        &mut self,
-        plant: &P,
-        target: &P::Target,
-        rng: &mut R,
-    ) -> Result<usize, TrialError<P::Error>> {
-        let g = self.gross_observed(plant, target, rng)?;
-        let dphi = self.maps.correction(g.leaf, &g.u, &g.v_i, 1.0);
-        let v_f = observe_effector(plant, &(g.phi_i + dphi), rng)?;
-        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
-        Ok(g.leaf)
-    }
-
-    /// One training step that learns a point other than the one it steers (the grasp strategy
-    /// of section 12.7): the gross move (12.8) puts `slid`'s effector (the learned point) on
-    /// the target; the move `dphi = gain A (u~ - v~')` (12.12) then steers `centre`'s effector
-    /// towards it. Learning by (12.13), `phi* = phi + delta1 A (u~ - v~_i)` with `v~_i` the
-    /// learned point's signal after the gross move, and by the rank-one form of (12.15),
-    /// `A* = A + (dphi - A dv) dv^T / |dv|^2` with `dv` the change of the learned point's
-    /// signal over the move. Does not allocate.
-    ///
-    /// # Errors
-    /// As [`Learner::train_step`].
-    pub fn train_step_approach<P, Q, R>(
-        &mut self,
-        slid: &P,
-        centre: &Q,
-        gain: f64,
-        target: &P::Target,
-        rng: &mut R,
-    ) -> Result<usize, TrialError<P::Error>>
-    where
-        P: Plant<IN, OUT>,
-        Q: Plant<IN, OUT, Error = P::Error>,
-        R: Rng + ?Sized,
-    {
-        let g = self.gross_observed(slid, target, rng)?;
-        let v_centre = observe_effector(centre, &g.phi_i, rng)?;
-        let dphi = self.maps.correction(g.leaf, &g.u, &v_centre, gain);
-        let v_f = observe_effector(slid, &(g.phi_i + dphi), rng)?;
-        self.learn(&g.winner, &g.u, &g.v_i, &dphi, &(v_f - g.v_i));
-        Ok(g.leaf)
-    }
-
-    /// The first half of a training step: sense the target (`u~`), find the winner, make the
-    /// gross move (12.8) and sense the effector after it (`v~_i`), every signal checked finite.
-    fn gross_observed<P: Plant<IN, OUT>, R: Rng + ?Sized>(
-        &self,
-        plant: &P,
-        target: &P::Target,
-        rng: &mut R,
-    ) -> Result<GrossObserved<IN, OUT>, TrialError<P::Error>> {
-        let u = finite(plant.target_signal(target, rng).map_err(TrialError::TargetUnseen)?)?;
-        let (leaf, phi_i, winner) = self.gross_move(&u);
-        let phi_i = finite(phi_i)?;
-        let v_i = observe_effector(plant, &phi_i, rng)?;
-        Ok(GrossObserved { u, leaf, winner, phi_i, v_i })
-    }
-
-    /// The estimate (12.10) and the adaptation of map (12.4)-(12.6) and outputs (12.11).
-    fn learn(
-        &mut self,
-        winner: &Winner,
-        u: &SVector<f64, IN>,
-        v_i: &SVector<f64, IN>,
-        dphi: &SVector<f64, OUT>,
-        dv: &SVector<f64, IN>,
-    ) {
-        self.residual = u - v_i - dv;
-        let estimate = self.maps.estimate(winner.leaf(), u, v_i, dphi, dv, &self.rule);
-        let (weights, outputs) = self.progresses();
-        self.som.prepare_split(winner, weights, outputs, &mut self.nb);
-        self.som.adapt(u.as_slice(), &self.nb);
-        let rate = self.output_rate.value(outputs);
-        match self.rule.neighbour_targets {
-            NeighbourTargets::Plain => self.maps.adapt(&estimate, self.nb.outputs(), rate),
-            NeighbourTargets::Shifted => {
-                let (som, shared) = (&self.som, self.shared);
-                let leaf = winner.leaf();
-                let mut centre = SVector::<f64, IN>::zeros();
-                som.prototype_into_by(leaf, centre.as_mut_slice(), shared);
-                self.maps.adapt_shifted(&estimate, leaf, &centre, self.nb.outputs(), rate, |r, out| {
-                    som.prototype_into_by(r, out, shared);
-                });
-            }
-        }
-        self.step += 1;
     }
 }

@@ -1,23 +1,32 @@
 //! The local linear maps themselves: one output and one matrix per leaf, the gross move
 //! (12.8), the corrective move (12.9), the estimate (12.10) and its propagation (12.11).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 use nested_som::NodeWeights;
 
+use crate::Dims;
 use crate::kernel::{Kernel, Value, adapt_dense, blend, mat_vec};
-use serde::{Deserialize, Serialize};
 
 /// One output vector and one Jacobian-like matrix per leaf of a map.
 ///
-/// Leaf `i` stores `phi_i` (an `OUT`-vector, the output at the leaf's prototype) and `A_i` (an
-/// `OUT x IN` matrix that interpolates linearly around the prototype), in two contiguous
-/// arrays indexed by the leaf indices of [`nested_som::NestedSom`], stored in f64 or, with
+/// Leaf `i` stores `phi_i` (an `O`-vector, the output at the leaf's prototype) and `A_i` (an
+/// `O x I` matrix that interpolates linearly around the prototype), in two contiguous
+/// arrays indexed by the leaf indices of [`nested_som::NestedSom`] (every leaf's values one
+/// after the other, each matrix column-major: for `Dyn` as for `Const` dimensions one
+/// allocation an array, not one a leaf), stored in f64 or, with
 /// [`Precision::F32`], in f32 (half the bytes the update moves; moves and estimates are still
 /// computed in f64).
 #[derive(Clone, Debug)]
-pub struct LocalLinearMaps<const IN: usize, const OUT: usize> {
-    /// The per-leaf arrays, of one length.
-    store: Store<IN, OUT>,
+pub struct LocalLinearMaps<I: Dim, O: Dim> {
+    /// The signal dimension.
+    inputs: I,
+    /// The number of joints.
+    joints: O,
+    /// The number of leaves: `store` holds `leaves * O` outputs and `leaves * O * I` matrix
+    /// entries.
+    leaves: usize,
+    /// The per-leaf arrays.
+    store: Store,
     /// Whether a value may be `-0.0`. The dense update skips a leaf whose coefficient is zero
     /// only when no value is: `v + 0 (t - v)` is `v` for every other value, but turns `-0.0`
     /// into `+0.0`. The update never makes a `-0.0` of another value (a sum is `-0.0` only if
@@ -25,142 +34,119 @@ pub struct LocalLinearMaps<const IN: usize, const OUT: usize> {
     negative_zero: bool,
 }
 
-impl<const IN: usize, const OUT: usize> PartialEq for LocalLinearMaps<IN, OUT> {
+impl<I: Dim, O: Dim> PartialEq for LocalLinearMaps<I, O> {
     /// Equal values (the flag follows from them, or is kept on the safe side).
     fn eq(&self, other: &Self) -> bool {
-        self.store == other.store
+        self.inputs == other.inputs && self.joints == other.joints && self.store == other.store
     }
 }
 
-/// How the outputs and matrices are stored.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Precision {
-    /// 64-bit floats (the default; the book's results are reproduced with it).
-    #[default]
-    F64,
-    /// 32-bit floats: the update moves half the bytes; each value carries about 7 digits.
-    F32,
-}
-
-/// The per-leaf arrays in their precision; `phi` and `a` of one length.
+/// The per-leaf arrays in their precision: every leaf's outputs, then (in `a`) every leaf's
+/// matrix, leaf after leaf.
 #[derive(Clone, Debug, PartialEq)]
-enum Store<const IN: usize, const OUT: usize> {
-    F64 { phi: Vec<SVector<f64, OUT>>, a: Vec<SMatrix<f64, OUT, IN>> },
-    F32 { phi: Vec<SVector<f32, OUT>>, a: Vec<SMatrix<f32, OUT, IN>> },
+enum Store {
+    F64 { phi: Vec<f64>, a: Vec<f64> },
+    F32 { phi: Vec<f32>, a: Vec<f32> },
 }
 
-/// The improved estimates `phi*`, `A*` of the winning leaf's output (eq. 12.10); `a` is `None`
-/// when the observed change was too small to divide by.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Estimate<const IN: usize, const OUT: usize> {
-    /// `phi*`.
-    pub phi: SVector<f64, OUT>,
-    /// `A*`, or `None` if the matrix is not to be learned this step.
-    pub a: Option<SMatrix<f64, OUT, IN>>,
-}
-
-/// Settings of the estimate (12.10): `delta1` and the guard on `|dv|`; and the targets
-/// toward which (12.11) moves the neighbours' outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LearningRule {
-    /// Step width `delta1` of the output estimate; the optimal value is 1.
-    pub delta1: f64,
-    /// The matrix is not learned when `|dv|^2` is below this (`delta2 = 1/|dv|^2` would blow up).
-    pub min_dv_norm2: f64,
-    /// The outputs' targets in (12.11).
-    pub neighbour_targets: NeighbourTargets,
-}
-
-impl Default for LearningRule {
-    fn default() -> Self {
-        Self { delta1: 1.0, min_dv_norm2: 1e-14, neighbour_targets: NeighbourTargets::Plain }
-    }
-}
-
-/// Toward what (12.11) moves a neighbour's output `phi_r`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum NeighbourTargets {
-    /// The book's: every neighbour toward the winner's estimate `phi*`.
-    #[default]
-    Plain,
-    /// Each neighbour toward the estimate carried to its own prototype by the estimated
-    /// linear map, `phi* + A* (w~_r - w~_s)` (`w~` the prototypes after this step's map
-    /// update, `s` the winner); the matrices' target stays `A*`. A neighbour then learns the
-    /// output it should have, not the winner's.
-    Shifted,
-}
-
-/// A problem with the parts of a [`LocalLinearMaps`].
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct PartsError {
-    /// What is wrong.
-    pub message: String,
-}
-
-impl std::fmt::Display for PartsError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for PartsError {}
-
-impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
-    /// `leaves` maps, leaf `i` initialised to `init(i)`, stored in f64.
+impl<I: Dim, O: Dim> LocalLinearMaps<I, O>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    /// `leaves` maps of `inputs` signal components and `joints` joints (`Const` for fixed
+    /// sizes, `Dyn::from_usize(n)`... for run-time ones), leaf `i` initialised to `init(i)`,
+    /// stored in f64.
+    ///
+    /// # Panics
+    /// If `init` returns an output or matrix of other dimensions.
+    #[track_caller]
     pub fn new(
+        inputs: I,
+        joints: O,
         leaves: usize,
-        mut init: impl FnMut(usize) -> (SVector<f64, OUT>, SMatrix<f64, OUT, IN>),
+        mut init: impl FnMut(usize) -> (OVector<f64, O>, OMatrix<f64, O, I>),
     ) -> Self {
-        let (phi, a) = (0..leaves).map(&mut init).unzip();
-        Self::with_store(Store::F64 { phi, a })
+        Self::from_fn(inputs, joints, leaves, |leaf, phi, a| {
+            let (p, m) = init(leaf);
+            assert_eq!(p.shape(), (phi.len(), 1), "leaf {leaf}'s output");
+            assert_eq!(m.shape(), (joints.value(), inputs.value()), "leaf {leaf}'s matrix");
+            phi.copy_from_slice(p.as_slice());
+            a.copy_from_slice(m.as_slice());
+        })
+    }
+
+    /// `leaves` maps, leaf `i`'s output and matrix (column-major) written by
+    /// `init(i, phi, a)` into zeros, stored in f64; leaf after leaf, so a closure that draws
+    /// random values draws them in that order.
+    pub(crate) fn from_fn(
+        inputs: I,
+        joints: O,
+        leaves: usize,
+        mut init: impl FnMut(usize, &mut [f64], &mut [f64]),
+    ) -> Self {
+        let (np, na) = (joints.value(), joints.value() * inputs.value());
+        let (mut phi, mut a) = (vec![0.0; leaves * np], vec![0.0; leaves * na]);
+        for leaf in 0..leaves {
+            init(leaf, &mut phi[leaf * np..(leaf + 1) * np], &mut a[leaf * na..(leaf + 1) * na]);
+        }
+        Self::with_store(inputs, joints, leaves, Store::F64 { phi, a })
     }
 
     /// Maps holding `store`, whose values are looked at for `-0.0`.
-    fn with_store(store: Store<IN, OUT>) -> Self {
+    fn with_store(inputs: I, joints: O, leaves: usize, store: Store) -> Self {
         let negative_zero = match &store {
             Store::F64 { phi, a } => holds_negative_zero(phi, a),
             Store::F32 { phi, a } => holds_negative_zero(phi, a),
         };
-        Self { store, negative_zero }
+        Self { inputs, joints, leaves, store, negative_zero }
     }
 
-    /// Maps from their per-leaf parts, stored in f64.
+    /// Maps from their flat arrays, stored in f64: `phi` every leaf's `O` outputs, leaf after
+    /// leaf, and `matrices` every leaf's `O x I` matrix (column-major), the layout of
+    /// [`crate::LearnerState`].
     ///
     /// # Errors
-    /// If the arrays differ in length or hold a value that is not finite.
-    pub fn from_parts(
-        phi: Vec<SVector<f64, OUT>>,
-        a: Vec<SMatrix<f64, OUT, IN>>,
-    ) -> Result<Self, PartsError> {
-        if phi.len() != a.len() {
-            return Err(PartsError { message: format!("{} outputs but {} matrices", phi.len(), a.len()) });
+    /// If the arrays' lengths are not those of one number of leaves, or they hold a value
+    /// that is not finite.
+    pub fn from_parts(inputs: I, joints: O, phi: Vec<f64>, matrices: Vec<f64>) -> Result<Self, PartsError> {
+        let (np, na) = (joints.value(), joints.value() * inputs.value());
+        let leaves = phi.len().checked_div(np).unwrap_or(0);
+        if phi.len() != leaves * np || matrices.len() != leaves * na {
+            return Err(PartsError {
+                message: format!(
+                    "{} outputs and {} matrix entries are not those of leaves of {np} joints and {} inputs",
+                    phi.len(),
+                    matrices.len(),
+                    inputs.value()
+                ),
+            });
         }
-        if let Some(i) = phi.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
-            return Err(PartsError { message: format!("output of leaf {i} is not finite") });
+        if let Some(i) = phi.iter().position(|v| !v.is_finite()) {
+            return Err(PartsError { message: format!("output of leaf {} is not finite", i / np) });
         }
-        if let Some(i) = a.iter().position(|m| !m.iter().all(|v| v.is_finite())) {
-            return Err(PartsError { message: format!("matrix of leaf {i} is not finite") });
+        if let Some(i) = matrices.iter().position(|v| !v.is_finite()) {
+            return Err(PartsError { message: format!("matrix of leaf {} is not finite", i / na) });
         }
-        Ok(Self::with_store(Store::F64 { phi, a }))
+        Ok(Self::with_store(inputs, joints, leaves, Store::F64 { phi, a: matrices }))
     }
 
     /// The same maps stored in `precision` (to f32: each value rounded to nearest; to f64:
     /// exact).
     #[must_use]
     pub fn with_precision(self, precision: Precision) -> Self {
+        #[allow(clippy::cast_possible_truncation)]
         let store = match (self.store, precision) {
             (Store::F64 { phi, a }, Precision::F32) => Store::F32 {
-                phi: phi.iter().map(|p| p.cast::<f32>()).collect(),
-                a: a.iter().map(|m| m.cast::<f32>()).collect(),
+                phi: phi.iter().map(|&v| v as f32).collect(),
+                a: a.iter().map(|&v| v as f32).collect(),
             },
             (Store::F32 { phi, a }, Precision::F64) => Store::F64 {
-                phi: phi.iter().map(|p| p.cast::<f64>()).collect(),
-                a: a.iter().map(|m| m.cast::<f64>()).collect(),
+                phi: phi.iter().map(|&v| f64::from(v)).collect(),
+                a: a.iter().map(|&v| f64::from(v)).collect(),
             },
             (store, _) => return Self { store, ..self },
         };
-        Self::with_store(store)
+        Self::with_store(self.inputs, self.joints, self.leaves, store)
     }
 
     /// How the maps are stored.
@@ -172,13 +158,22 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         }
     }
 
+    /// The signal dimension `I`.
+    #[must_use]
+    pub fn inputs(&self) -> I {
+        self.inputs
+    }
+
+    /// The number of joints `O`.
+    #[must_use]
+    pub fn joints(&self) -> O {
+        self.joints
+    }
+
     /// Number of leaves.
     #[must_use]
     pub fn len(&self) -> usize {
-        match &self.store {
-            Store::F64 { phi, .. } => phi.len(),
-            Store::F32 { phi, .. } => phi.len(),
-        }
+        self.leaves
     }
 
     /// Whether there are no leaves.
@@ -187,15 +182,32 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         self.len() == 0
     }
 
+    /// Every leaf's outputs, then every leaf's matrix (column-major), in f64: the layout of
+    /// [`crate::LearnerState`].
+    #[must_use]
+    pub fn to_flat(&self) -> (Vec<f64>, Vec<f64>) {
+        match &self.store {
+            Store::F64 { phi, a } => (phi.clone(), a.clone()),
+            Store::F32 { phi, a } => {
+                (phi.iter().map(|&v| f64::from(v)).collect(), a.iter().map(|&v| f64::from(v)).collect())
+            }
+        }
+    }
+
     /// Output `phi` of `leaf`.
     ///
     /// # Panics
     /// If `leaf` is out of range.
     #[must_use]
-    pub fn phi(&self, leaf: usize) -> SVector<f64, OUT> {
+    pub fn phi(&self, leaf: usize) -> OVector<f64, O> {
+        assert!(leaf < self.leaves, "leaf {leaf} of {}", self.leaves);
+        let np = self.joints.value();
+        let range = leaf * np..(leaf + 1) * np;
         match &self.store {
-            Store::F64 { phi, .. } => phi[leaf],
-            Store::F32 { phi, .. } => phi[leaf].cast(),
+            Store::F64 { phi, .. } => OVector::from_column_slice_generic(self.joints, U1, &phi[range]),
+            Store::F32 { phi, .. } => {
+                OVector::from_iterator_generic(self.joints, U1, phi[range].iter().map(|&v| f64::from(v)))
+            }
         }
     }
 
@@ -204,15 +216,22 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     /// # Panics
     /// If `leaf` is out of range.
     #[must_use]
-    pub fn matrix(&self, leaf: usize) -> SMatrix<f64, OUT, IN> {
+    pub fn matrix(&self, leaf: usize) -> OMatrix<f64, O, I> {
+        assert!(leaf < self.leaves, "leaf {leaf} of {}", self.leaves);
+        let na = self.joints.value() * self.inputs.value();
+        let range = leaf * na..(leaf + 1) * na;
         match &self.store {
-            Store::F64 { a, .. } => a[leaf],
-            Store::F32 { a, .. } => a[leaf].cast(),
+            Store::F64 { a, .. } => OMatrix::from_column_slice_generic(self.joints, self.inputs, &a[range]),
+            Store::F32 { a, .. } => OMatrix::from_iterator_generic(
+                self.joints,
+                self.inputs,
+                a[range].iter().map(|&v| f64::from(v)),
+            ),
         }
     }
 
     /// Every leaf's output and matrix, leaf order.
-    pub fn iter(&self) -> impl Iterator<Item = (SVector<f64, OUT>, SMatrix<f64, OUT, IN>)> + '_ {
+    pub fn iter(&self) -> impl Iterator<Item = (OVector<f64, O>, OMatrix<f64, O, I>)> + '_ {
         (0..self.len()).map(|leaf| (self.phi(leaf), self.matrix(leaf)))
     }
 
@@ -222,19 +241,20 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     pub fn gross_move(
         &self,
         leaf: usize,
-        target: &SVector<f64, IN>,
-        prototype: &SVector<f64, IN>,
-    ) -> SVector<f64, OUT> {
+        target: &OVector<f64, I>,
+        prototype: &OVector<f64, I>,
+    ) -> OVector<f64, O> {
         self.phi(leaf) + self.times(leaf, &(target - prototype))
     }
 
     /// `A v` of `leaf`, read in place (f32 values widened exactly, as by
     /// [`LocalLinearMaps::matrix`]), with nalgebra's roundings (see [`mat_vec`]).
     #[inline]
-    fn times(&self, leaf: usize, v: &SVector<f64, IN>) -> SVector<f64, OUT> {
+    pub(crate) fn times(&self, leaf: usize, v: &OVector<f64, I>) -> OVector<f64, O> {
+        let na = self.joints.value() * self.inputs.value();
         match &self.store {
-            Store::F64 { a, .. } => mat_vec(&a[leaf], v),
-            Store::F32 { a, .. } => mat_vec(&a[leaf], v),
+            Store::F64 { a, .. } => mat_vec(&a[leaf * na..(leaf + 1) * na], v, self.joints),
+            Store::F32 { a, .. } => mat_vec(&a[leaf * na..(leaf + 1) * na], v, self.joints),
         }
     }
 
@@ -244,15 +264,16 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     pub fn correction(
         &self,
         leaf: usize,
-        target: &SVector<f64, IN>,
-        observed: &SVector<f64, IN>,
+        target: &OVector<f64, I>,
+        observed: &OVector<f64, I>,
         gain: f64,
-    ) -> SVector<f64, OUT> {
-        gain * self.times(leaf, &(target - observed))
+    ) -> OVector<f64, O> {
+        self.times(leaf, &(target - observed)) * gain
     }
 
     /// The improved estimates (12.10), in the rank-one form:
-    /// `phi* = phi + delta1 A (target - v_i)` and `A* = A + (dphi - A dv) dv^T / |dv|^2`, with
+    /// `phi* = phi + delta1 A (target - v_i)` and
+    /// `A* = A + (dphi - A dv) dv^T / (|dv|^2 + dv_damping)`, with
     /// `v_i` the signal observed after the gross move, `dphi` the corrective move made and `dv`
     /// the change of signal it caused. `A*` is `None` when `|dv|^2 < min_dv_norm2` or the
     /// result is not finite.
@@ -260,17 +281,25 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     pub fn estimate(
         &self,
         leaf: usize,
-        target: &SVector<f64, IN>,
-        v_initial: &SVector<f64, IN>,
-        dphi: &SVector<f64, OUT>,
-        dv: &SVector<f64, IN>,
+        target: &OVector<f64, I>,
+        v_initial: &OVector<f64, I>,
+        dphi: &OVector<f64, O>,
+        dv: &OVector<f64, I>,
         rule: &LearningRule,
-    ) -> Estimate<IN, OUT> {
-        let a = &self.matrix(leaf);
-        let phi = self.phi(leaf) + rule.delta1 * (a * (target - v_initial));
+    ) -> Estimate<I, O> {
+        let phi = self.phi(leaf) + self.times(leaf, &(target - v_initial)) * rule.delta1;
         let norm2 = dv.norm_squared();
         let a_star = if norm2 >= rule.min_dv_norm2 && norm2.is_finite() {
-            let m = a + (dphi - a * dv) * dv.transpose() / norm2;
+            // The entries as nalgebra's `A + (dphi - A dv) dv^T / |dv|^2` computes them:
+            // `a_ij + (r_i dv_j) / |dv|^2`, each product and quotient rounded once.
+            let denominator = norm2 + rule.dv_damping;
+            let r = dphi - self.times(leaf, dv);
+            let mut m = self.matrix(leaf);
+            for (j, &dvj) in dv.iter().enumerate() {
+                for (mij, &ri) in m.column_mut(j).iter_mut().zip(r.iter()) {
+                    *mij += ri * dvj / denominator;
+                }
+            }
             m.iter().all(|v| v.is_finite()).then_some(m)
         } else {
             None
@@ -281,11 +310,11 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     /// Moves the outputs of the leaves in `outputs` toward the estimate (12.11):
     /// `phi_r += rate h_r (phi* - phi_r)`, `A_r += rate h_r (A* - A_r)`, `h_r` the leaf's
     /// output neighbourhood weight (from [`nested_som::Neighbourhood::outputs`]). Does not
-    /// allocate. A non-finite estimate is ignored.
+    /// allocate (in f64 storage). A non-finite estimate is ignored.
     ///
     /// # Panics
     /// If a leaf of `outputs` is out of range.
-    pub fn adapt(&mut self, estimate: &Estimate<IN, OUT>, outputs: &NodeWeights, rate: f64) {
+    pub fn adapt(&mut self, estimate: &Estimate<I, O>, outputs: &NodeWeights, rate: f64) {
         self.adapt_with(Kernel::active(), estimate, outputs, rate);
     }
 
@@ -297,7 +326,7 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
     pub fn adapt_with(
         &mut self,
         kernel: Kernel,
-        estimate: &Estimate<IN, OUT>,
+        estimate: &Estimate<I, O>,
         outputs: &NodeWeights,
         rate: f64,
     ) {
@@ -305,56 +334,67 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
             return;
         }
         let skip_zero = !self.negative_zero;
+        let dims = (self.inputs, self.joints);
         match &mut self.store {
-            Store::F64 { phi, a } => {
-                update(kernel, skip_zero, phi, a, &estimate.phi, estimate.a.as_ref(), outputs, rate)
-            }
+            Store::F64 { phi, a } => update(
+                kernel,
+                dims,
+                skip_zero,
+                (phi, a),
+                (estimate.phi.as_slice(), estimate.a.as_ref().map(|m| m.as_slice())),
+                outputs,
+                rate,
+            ),
             Store::F32 { phi, a } => {
-                let (phi_star, a_star) = (estimate.phi.cast::<f32>(), estimate.a.map(|m| m.cast::<f32>()));
-                update(kernel, skip_zero, phi, a, &phi_star, a_star.as_ref(), outputs, rate);
+                // Rounded to nearest, as `cast::<f32>()` does.
+                #[allow(clippy::cast_possible_truncation)]
+                let to_f32 = |v: f64| v as f32;
+                let (phi_star, a_star) =
+                    (estimate.phi.map(to_f32), estimate.a.as_ref().map(|m| m.map(to_f32)));
+                let stars = (phi_star.as_slice(), a_star.as_ref().map(|m| m.as_slice()));
+                update(kernel, dims, skip_zero, (phi, a), stars, outputs, rate);
             }
         }
     }
 }
 
 /// Whether an output or matrix value is `-0.0`.
-fn holds_negative_zero<T: Value, const IN: usize, const OUT: usize>(
-    phi: &[SVector<T, OUT>],
-    a: &[SMatrix<T, OUT, IN>],
-) -> bool {
+fn holds_negative_zero<T: Value>(phi: &[T], a: &[T]) -> bool {
     let negative_zero = |v: &T| *v == T::ZERO && v.to_f64().is_sign_negative();
-    phi.iter().any(|p| p.iter().any(negative_zero)) || a.iter().any(|m| m.iter().any(negative_zero))
+    phi.iter().any(negative_zero) || a.iter().any(negative_zero)
 }
 
 /// The update (12.11) of the leaves in `outputs` toward `phi_star` and `a_star`, in the
 /// arrays' own precision: dense through the vector kernels (which pass over the leaves whose
 /// coefficient is zero if `skip_zero`), sparse leaf by leaf.
-#[allow(clippy::too_many_arguments)]
-fn update<T: Value, const IN: usize, const OUT: usize>(
+fn update<T: Value, I: Dim, O: Dim>(
     kernel: Kernel,
+    dims: (I, O),
     skip_zero: bool,
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
-    phi_star: &SVector<T, OUT>,
-    a_star: Option<&SMatrix<T, OUT, IN>>,
+    (phi, a): (&mut [T], &mut [T]),
+    (phi_star, a_star): (&[T], Option<&[T]>),
     outputs: &NodeWeights,
     rate: f64,
 ) {
+    let (np, na) = (dims.1.value(), dims.1.value() * dims.0.value());
     if outputs.is_dense() {
-        assert!(outputs.len() <= phi.len(), "more output weights than leaves");
-        adapt_dense(kernel, skip_zero, phi, a, outputs.weights(), phi_star, a_star, rate);
+        assert!(outputs.len() * np <= phi.len(), "more output weights than leaves");
+        adapt_dense(kernel, dims, skip_zero, phi, a, outputs.weights(), phi_star, a_star, rate);
     } else {
         for (leaf, h) in outputs.iter() {
             let c = T::coefficient(rate * h);
-            blend(phi[leaf].as_mut_slice(), phi_star.as_slice(), c);
+            blend(&mut phi[leaf * np..(leaf + 1) * np], phi_star, c);
             if let Some(a_star) = a_star {
-                blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
+                blend(&mut a[leaf * na..(leaf + 1) * na], a_star, c);
             }
         }
     }
 }
 
+mod rule;
 mod shifted;
+
+pub use rule::{Estimate, LearningRule, NeighbourTargets, PartsError, Precision};
 
 #[cfg(test)]
 mod tests;

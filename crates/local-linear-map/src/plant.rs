@@ -1,10 +1,15 @@
 //! What a controller acts on: a plant turns the caller's target into a signal and joint angles
 //! into the signal of its end effector, as the plant's own sensors see them.
 
-use nalgebra::SVector;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use rand::Rng;
 
-/// A sensed plant: `IN` the signal dimension, `OUT` the number of joints (or motor commands).
+use crate::Dims;
+
+/// A sensed plant: `I` the signal dimension, `O` the number of joints (or motor commands),
+/// each a nalgebra dimension: `Const<N>` (`U8`, `U5`) when fixed at compile time, `Dyn` when
+/// chosen at run time (then every signal a plant returns must have the length the learner's
+/// config was checked for; see [`crate::ControllerParams::check`]).
 ///
 /// The learner sees only the plant's signals: it never learns the plant's geometry, and its
 /// targets are the caller's own type ([`Plant::Target`]: a cylinder, a point, a colour). A
@@ -12,12 +17,12 @@ use rand::Rng;
 ///
 /// ```
 /// use local_linear_map::Plant;
-/// use nalgebra::SVector;
+/// use nalgebra::{SVector, U2};
 ///
 /// /// A linear plant `v = M phi`, its targets given as signals already.
 /// struct Linear(nalgebra::SMatrix<f64, 2, 2>);
 ///
-/// impl Plant<2, 2> for Linear {
+/// impl Plant<U2, U2> for Linear {
 ///     type Target = SVector<f64, 2>;
 ///     type Error = std::convert::Infallible;
 ///     fn target_signal<R: rand::Rng + ?Sized>(&self, t: &Self::Target, _: &mut R) -> Result<SVector<f64, 2>, Self::Error> {
@@ -28,7 +33,10 @@ use rand::Rng;
 ///     }
 /// }
 /// ```
-pub trait Plant<const IN: usize, const OUT: usize> {
+pub trait Plant<I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// What the plant is asked to reach.
     type Target;
     /// Why a signal could not be sensed.
@@ -42,7 +50,7 @@ pub trait Plant<const IN: usize, const OUT: usize> {
         &self,
         target: &Self::Target,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, Self::Error>;
+    ) -> Result<OVector<f64, I>, Self::Error>;
 
     /// The signal of the end effector in posture `joints` (`v~`). `rng` serves sensor noise.
     ///
@@ -50,12 +58,26 @@ pub trait Plant<const IN: usize, const OUT: usize> {
     /// If the end effector cannot be sensed.
     fn effector_signal<R: Rng + ?Sized>(
         &self,
-        joints: &SVector<f64, OUT>,
+        joints: &OVector<f64, O>,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, Self::Error>;
+    ) -> Result<OVector<f64, I>, Self::Error>;
+
+    /// Writes over a commanded posture the posture the plant executes for it (a plant with
+    /// joint limits clamps to them) and returns whether anything changed. The learner moves and
+    /// learns by the executed posture, what the arm did rather than what it was told, and so
+    /// keeps its outputs where the arm can go: a learner that is not told drifts past the
+    /// limits, where its moves change nothing. By default every posture is executed as
+    /// commanded.
+    fn execute(&self, joints: &mut OVector<f64, O>) -> bool {
+        let _ = joints;
+        false
+    }
 }
 
-impl<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + ?Sized> Plant<IN, OUT> for &P {
+impl<I: Dim, O: Dim, P: Plant<I, O> + ?Sized> Plant<I, O> for &P
+where
+    DefaultAllocator: Dims<I, O>,
+{
     type Target = P::Target;
     type Error = P::Error;
 
@@ -63,15 +85,19 @@ impl<const IN: usize, const OUT: usize, P: Plant<IN, OUT> + ?Sized> Plant<IN, OU
         &self,
         target: &Self::Target,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, Self::Error> {
+    ) -> Result<OVector<f64, I>, Self::Error> {
         (**self).target_signal(target, rng)
     }
 
     fn effector_signal<R: Rng + ?Sized>(
         &self,
-        joints: &SVector<f64, OUT>,
+        joints: &OVector<f64, O>,
         rng: &mut R,
-    ) -> Result<SVector<f64, IN>, Self::Error> {
+    ) -> Result<OVector<f64, I>, Self::Error> {
         (**self).effector_signal(joints, rng)
+    }
+
+    fn execute(&self, joints: &mut OVector<f64, O>) -> bool {
+        (**self).execute(joints)
     }
 }

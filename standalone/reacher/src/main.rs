@@ -7,7 +7,7 @@
 //! Run with `cargo run --release --manifest-path standalone/reacher/Cargo.toml`. Exits with an
 //! error if the learned controller misses the accuracy it is known to reach.
 
-use local_linear_map::nalgebra::{Point2, SVector, Vector4};
+use local_linear_map::nalgebra::{Point2, SVector, U3, U4, Vector4};
 use local_linear_map::rand::rngs::ChaCha8Rng;
 use local_linear_map::rand::{Rng, RngExt, SeedableRng};
 use local_linear_map::{ControllerParams, Learner, LevelInit, LevelParams, NetworkParams, Plant};
@@ -53,7 +53,7 @@ fn signal(p: &Pose) -> Vector4<f64> {
     Vector4::new(p.point.x, p.point.y, p.angle.cos(), p.angle.sin())
 }
 
-impl Plant<4, 3> for ThreeLink {
+impl Plant<U4, U3> for ThreeLink {
     type Target = Pose;
     type Error = std::convert::Infallible;
 
@@ -72,7 +72,7 @@ impl Plant<4, 3> for ThreeLink {
 
 /// Mean position error (% of the reach) and angle error (degrees) over `tests` after the gross
 /// move and `corrections` corrective moves.
-fn errors(learner: &Learner<4, 3>, arm: &ThreeLink, tests: &[Pose], corrections: usize) -> (f64, f64) {
+fn errors(learner: &Learner<U4, U3>, arm: &ThreeLink, tests: &[Pose], corrections: usize) -> (f64, f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let reach: f64 = arm.links.iter().sum();
     let (mut pos, mut ang) = (0.0, 0.0);
@@ -124,8 +124,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
         precision: local_linear_map::Precision::F64,
+        dv_damping: 0.0,
+        exploration: 0.0,
     };
-    let config = params.check::<4, 3>()?;
+    let config = params.check::<U4, U3>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let Ok(mut learner) = Learner::new(&config, &arm, |rng| arm.random_pose(rng), &mut rng);
     let mut test_rng = ChaCha8Rng::seed_from_u64(12);
@@ -135,7 +137,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         learner.som().leaf_count()
     );
     println!("{:>6} {:>22} {:>22}", "step", "1 correction", "3 corrections");
-    let show = |learner: &Learner<4, 3>| {
+    let show = |learner: &Learner<U4, U3>| {
         let (p1, a1) = errors(learner, &arm, &tests, 1);
         let (p3, a3) = errors(learner, &arm, &tests, 3);
         println!("{:>6} {p1:>9.3} % {a1:>7.3} deg {p3:>9.3} % {a3:>7.3} deg", learner.step());

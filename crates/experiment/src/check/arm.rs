@@ -14,7 +14,7 @@ pub(super) fn check_effector_seen(config: &ExperimentConfig, world: &World) -> R
     let posture = &config.learner.initial_posture;
     // The check of the controller has already refused a posture of the wrong length.
     let mut rng = <rand::rngs::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
-    let seen = match config.task {
+    let seen = match &config.task {
         Task::Gripper => {
             let plant = grasp::GripperPlant::new(world, config.learner.slide, grasp::EndRule::Book);
             plant
@@ -33,6 +33,8 @@ pub(super) fn check_effector_seen(config: &ExperimentConfig, world: &World) -> R
                 )
                 .map(|_| ())
         }
+        // Each task beyond the book's checks its own end effector (`tasks/`).
+        Task::Planar(_) | Task::Urdf(_) => Ok(()),
     };
     seen.map_err(|e| {
         ConfigError::new(

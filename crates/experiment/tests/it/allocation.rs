@@ -51,7 +51,7 @@ fn training_steps_and_trials_do_not_allocate() {
         let mut config = ExperimentConfig::chapter12();
         config.network.cutoff = cutoff;
         let world = World::new(&config.world).unwrap();
-        let controller = config.controller_params().check::<8, 5>().unwrap();
+        let controller = config.controller_params().check::<nalgebra::U8, nalgebra::U5>().unwrap();
         let plant = GripperPlant {
             arm: world.arm(),
             rig: world.rig(),

@@ -154,7 +154,7 @@ struct Degenerate<'a> {
     effector: f64,
 }
 
-impl Plant<8, 5> for Degenerate<'_> {
+impl Plant<nalgebra::U8, nalgebra::U5> for Degenerate<'_> {
     type Target = Cylinder;
     type Error = ObservationError;
 
@@ -181,7 +181,8 @@ impl Plant<8, 5> for Degenerate<'_> {
 
 #[test]
 fn nan_and_infinity_never_enter_the_network() {
-    let controller = ExperimentConfig::chapter12().controller_params().check::<8, 5>().unwrap();
+    let controller =
+        ExperimentConfig::chapter12().controller_params().check::<nalgebra::U8, nalgebra::U5>().unwrap();
     let world = World::default();
     let inner = GripperPlant {
         arm: world.arm(),

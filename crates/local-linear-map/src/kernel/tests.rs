@@ -2,6 +2,50 @@
 //! coefficients, the matrix-vector product's bits.
 
 use super::*;
+use nalgebra::{Const, Dyn, SMatrix, SVector};
+
+/// [`adapt_dense`] over per-leaf 5-vectors and 5x8 matrices, through the flat arrays it takes.
+#[allow(clippy::too_many_arguments)]
+fn adapt_dense<T: Value>(
+    kernel: Kernel,
+    skip_zero: bool,
+    phi: &mut [SVector<T, 5>],
+    a: &mut [SMatrix<T, 5, 8>],
+    h: &[f64],
+    phi_star: &SVector<T, 5>,
+    a_star: Option<&SMatrix<T, 5, 8>>,
+    rate: f64,
+) {
+    let mut flat_phi: Vec<T> = phi.iter().flat_map(|p| p.iter().copied()).collect();
+    let mut flat_a: Vec<T> = a.iter().flat_map(|m| m.iter().copied()).collect();
+    let (mut dyn_phi, mut dyn_a) = (flat_phi.clone(), flat_a.clone());
+    let (phi_star, a_star) = (phi_star.as_slice(), a_star.map(|m| m.as_slice()));
+    let fixed = (Const::<8>, Const::<5>);
+    super::adapt_dense(kernel, fixed, skip_zero, &mut flat_phi, &mut flat_a, h, phi_star, a_star, rate);
+    // The same update over run-time dimensions gives the same bits.
+    let dynamic = (Dyn(8), Dyn(5));
+    super::adapt_dense(kernel, dynamic, skip_zero, &mut dyn_phi, &mut dyn_a, h, phi_star, a_star, rate);
+    let bits = |v: &[T]| v.iter().map(|x| x.to_f64().to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&flat_phi), bits(&dyn_phi), "Dyn outputs");
+    assert_eq!(bits(&flat_a), bits(&dyn_a), "Dyn matrices");
+    for (p, f) in phi.iter_mut().zip(flat_phi.chunks_exact(5)) {
+        p.copy_from_slice(f);
+    }
+    for (m, f) in a.iter_mut().zip(flat_a.chunks_exact(40)) {
+        m.copy_from_slice(f);
+    }
+}
+
+/// `A v` through [`mat_vec`] of fixed dimensions.
+fn mat_vec<T: Value, const I: usize, const O: usize>(
+    a: &SMatrix<T, O, I>,
+    v: &SVector<f64, I>,
+) -> SVector<f64, O> {
+    let fixed = super::mat_vec(a.as_slice(), v, Const::<O>);
+    let dynamic = super::mat_vec(a.as_slice(), &nalgebra::DVector::from_column_slice(v.as_slice()), Dyn(O));
+    assert_eq!(fixed.as_slice(), dynamic.as_slice(), "Dyn gives the bits of Const");
+    fixed
+}
 
 /// Values of every magnitude and sign, and rates down to subnormal products.
 fn maps(leaves: usize, seed: u64) -> (Vec<SVector<f64, 5>>, Vec<SMatrix<f64, 5, 8>>, Vec<f64>) {

@@ -1,26 +1,30 @@
 //! The update (12.11) with [`NeighbourTargets::Shifted`](super::NeighbourTargets::Shifted):
 //! each neighbour toward the estimate carried to its own prototype.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use nested_som::NodeWeights;
 
 use super::{Estimate, LocalLinearMaps, Store};
-use crate::kernel::{Value, blend};
+use crate::Dims;
+use crate::kernel::{Value, blend, mat_vec};
 
-impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
+impl<I: Dim, O: Dim> LocalLinearMaps<I, O>
+where
+    DefaultAllocator: Dims<I, O>,
+{
     /// As [`LocalLinearMaps::adapt`] with
     /// [`NeighbourTargets::Shifted`](super::NeighbourTargets::Shifted): leaf `r` moves its
     /// output toward `phi* + A_s (w~_r - w~_s)`, `A_s` the estimate's matrix (the winner's own
     /// if none was estimated), `w~_s` the winner's prototype `winner_prototype` and `w~_r`
-    /// leaf `r`'s, written by `prototype(r, out)`. Does not allocate.
+    /// leaf `r`'s, written by `prototype(r, out)`. Does not allocate for `Const` dimensions.
     ///
     /// # Panics
     /// If a leaf of `outputs` is out of range.
     pub fn adapt_shifted(
         &mut self,
-        estimate: &Estimate<IN, OUT>,
+        estimate: &Estimate<I, O>,
         winner: usize,
-        winner_prototype: &SVector<f64, IN>,
+        winner_prototype: &OVector<f64, I>,
         outputs: &NodeWeights,
         rate: f64,
         mut prototype: impl FnMut(usize, &mut [f64]),
@@ -28,40 +32,62 @@ impl<const IN: usize, const OUT: usize> LocalLinearMaps<IN, OUT> {
         if !estimate.phi.iter().all(|v| v.is_finite()) {
             return;
         }
-        let a_shift = estimate.a.unwrap_or_else(|| self.matrix(winner));
-        let mut w = SVector::<f64, IN>::zeros();
-        let args = (estimate, &a_shift, winner_prototype, outputs, rate);
+        let a_shift = estimate.a.clone().unwrap_or_else(|| self.matrix(winner));
+        let mut w = OVector::<f64, I>::zeros_generic(self.inputs, U1);
+        let args = Shifted {
+            dims: (self.inputs, self.joints),
+            estimate,
+            a_shift: a_shift.as_slice(),
+            winner_prototype,
+            outputs,
+            rate,
+        };
         match &mut self.store {
-            Store::F64 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
-            Store::F32 { phi, a } => shifted(phi, a, args, &mut w, &mut prototype),
+            Store::F64 { phi, a } => shifted(phi, a, &args, &mut w, &mut prototype),
+            Store::F32 { phi, a } => shifted(phi, a, &args, &mut w, &mut prototype),
         }
     }
 }
 
-/// The estimate, the matrix carrying it to a neighbour's prototype, the winner's prototype, the
-/// output neighbourhood and the rate of a shifted update.
-type ShiftedArgs<'a, const IN: usize, const OUT: usize> =
-    (&'a Estimate<IN, OUT>, &'a SMatrix<f64, OUT, IN>, &'a SVector<f64, IN>, &'a NodeWeights, f64);
+/// The dimensions, the estimate, the matrix carrying it to a neighbour's prototype
+/// (column-major), the winner's prototype, the output neighbourhood and the rate of a shifted
+/// update.
+struct Shifted<'a, I: Dim, O: Dim>
+where
+    DefaultAllocator: Dims<I, O>,
+{
+    dims: (I, O),
+    estimate: &'a Estimate<I, O>,
+    a_shift: &'a [f64],
+    winner_prototype: &'a OVector<f64, I>,
+    outputs: &'a NodeWeights,
+    rate: f64,
+}
 
 /// The shifted update in the arrays' own precision (targets computed in f64, then stored).
-fn shifted<T: Value, const IN: usize, const OUT: usize>(
-    phi: &mut [SVector<T, OUT>],
-    a: &mut [SMatrix<T, OUT, IN>],
-    (estimate, a_shift, winner_prototype, outputs, rate): ShiftedArgs<'_, IN, OUT>,
-    w: &mut SVector<f64, IN>,
+fn shifted<T: Value, I: Dim, O: Dim>(
+    phi: &mut [T],
+    a: &mut [T],
+    args: &Shifted<'_, I, O>,
+    w: &mut OVector<f64, I>,
     prototype: &mut impl FnMut(usize, &mut [f64]),
-) {
-    let a_star = estimate.a.map(|m| m.map(T::from_f64));
-    for (leaf, h) in outputs.iter() {
-        let c = T::coefficient(rate * h);
+) where
+    DefaultAllocator: Dims<I, O>,
+{
+    let (inputs, joints) = args.dims;
+    let (np, na) = (joints.value(), joints.value() * inputs.value());
+    let a_star = args.estimate.a.as_ref().map(|m| m.map(T::from_f64));
+    for (leaf, h) in args.outputs.iter() {
+        let c = T::coefficient(args.rate * h);
         if c == T::ZERO {
             continue;
         }
         prototype(leaf, w.as_mut_slice());
-        let target = (estimate.phi + a_shift * (*w - winner_prototype)).map(T::from_f64);
-        blend(phi[leaf].as_mut_slice(), target.as_slice(), c);
+        let target = (&args.estimate.phi + mat_vec(args.a_shift, &(&*w - args.winner_prototype), joints))
+            .map(T::from_f64);
+        blend(&mut phi[leaf * np..(leaf + 1) * np], target.as_slice(), c);
         if let Some(a_star) = &a_star {
-            blend(a[leaf].as_mut_slice(), a_star.as_slice(), c);
+            blend(&mut a[leaf * na..(leaf + 1) * na], a_star.as_slice(), c);
         }
     }
 }

@@ -1,16 +1,17 @@
 //! Tests of the maps' flag for `-0.0` and of the dense update's skip of zero coefficients.
 
 use super::*;
+use nalgebra::{SMatrix, SVector, U1, U2};
 
 /// Maps of `leaves` leaves with the values `value(leaf, i)`, outputs before matrices.
-fn maps(leaves: usize, value: impl Fn(usize, usize) -> f64) -> LocalLinearMaps<2, 1> {
-    LocalLinearMaps::new(leaves, |leaf| {
+fn maps(leaves: usize, value: impl Fn(usize, usize) -> f64) -> LocalLinearMaps<U2, U1> {
+    LocalLinearMaps::new(U2, U1, leaves, |leaf| {
         (SVector::from_fn(|i, _| value(leaf, i)), SMatrix::from_fn(|_, j| value(leaf, 1 + j)))
     })
 }
 
 /// Every value's bits, leaf by leaf.
-fn bits(m: &LocalLinearMaps<2, 1>) -> Vec<u64> {
+fn bits(m: &LocalLinearMaps<U2, U1>) -> Vec<u64> {
     m.iter().flat_map(|(p, a)| [p[0], a[0], a[1]]).map(f64::to_bits).collect()
 }
 

@@ -5,14 +5,17 @@
 use local_linear_map::{
     ControllerParams, InitError, Learner, LevelInit, LevelParams, NetworkParams, Plant, TrialError,
 };
-use nalgebra::{Point2, SVector, Vector2};
+use nalgebra::{Point2, SVector, U2, Vector2};
 use nested_som::Schedule;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 
+mod dims;
+mod golden;
+
 /// A planar two-link arm, shoulder at the origin; `blind` makes every target unseen and
 /// `broken` every effector signal NaN.
-struct Arm {
+pub(crate) struct Arm {
     blind: bool,
     broken: bool,
 }
@@ -23,12 +26,12 @@ impl Arm {
         Point2::new(0.5 * a.cos() + 0.4 * b.cos(), 0.5 * a.sin() + 0.4 * b.sin())
     }
 
-    fn target<R: Rng + ?Sized>(rng: &mut R) -> Point2<f64> {
+    pub(crate) fn target<R: Rng + ?Sized>(rng: &mut R) -> Point2<f64> {
         Self::hand(&SVector::<f64, 2>::new(rng.random_range(0.0..1.5), rng.random_range(0.4..2.4)))
     }
 }
 
-impl Plant<2, 2> for Arm {
+impl Plant<U2, U2> for Arm {
     type Target = Point2<f64>;
     type Error = &'static str;
 
@@ -49,9 +52,9 @@ impl Plant<2, 2> for Arm {
     }
 }
 
-const ARM: Arm = Arm { blind: false, broken: false };
+pub(crate) const ARM: Arm = Arm { blind: false, broken: false };
 
-fn params(steps: usize) -> ControllerParams {
+pub(crate) fn params(steps: usize) -> ControllerParams {
     let exp = Schedule::exponential;
     ControllerParams {
         network: NetworkParams {
@@ -75,11 +78,13 @@ fn params(steps: usize) -> ControllerParams {
         steps,
         neighbour_targets: local_linear_map::NeighbourTargets::Plain,
         precision: local_linear_map::Precision::F64,
+        dv_damping: 0.0,
+        exploration: 0.0,
     }
 }
 
-fn trained(steps: usize, seed: u64) -> Learner<2, 2> {
-    let config = params(steps).check::<2, 2>().unwrap();
+fn trained(steps: usize, seed: u64) -> Learner<U2, U2> {
+    let config = params(steps).check::<U2, U2>().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut learner = Learner::new(&config, &ARM, Arm::target, &mut rng).unwrap();
     while learner.step() < steps {
@@ -89,7 +94,7 @@ fn trained(steps: usize, seed: u64) -> Learner<2, 2> {
     learner
 }
 
-fn mean_error(learner: &Learner<2, 2>, corrections: usize) -> f64 {
+fn mean_error(learner: &Learner<U2, U2>, corrections: usize) -> f64 {
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     let tests: Vec<_> = (0..300).map(|_| Arm::target(&mut rng)).collect();
     let sum: f64 = tests
@@ -119,7 +124,7 @@ fn the_check_names_the_field() {
     let fails = |edit: &dyn Fn(&mut ControllerParams), path: &str| {
         let mut p = params(100);
         edit(&mut p);
-        let e = p.check::<2, 2>().expect_err(path);
+        let e = p.check::<U2, U2>().expect_err(path);
         assert_eq!(e.path, path, "{e}");
     };
     fails(&|p| p.steps = 0, "steps");
@@ -138,13 +143,13 @@ fn the_check_names_the_field() {
     fails(&|p| p.initial_posture = vec![0.0, f64::INFINITY], "initial_posture[1]");
     fails(&|p| p.posture_noise = f64::NAN, "posture_noise");
     fails(&|p| p.matrix_std = 0.0, "matrix_std");
-    assert!(params(100).check::<2, 2>().is_ok());
+    assert!(params(100).check::<U2, U2>().is_ok());
 }
 
 #[test]
 fn a_saved_state_restores_exactly_and_must_fit() {
     let learner = trained(500, 3);
-    let config = params(500).check::<2, 2>().unwrap();
+    let config = params(500).check::<U2, U2>().unwrap();
     let back = Learner::from_state(&config, learner.state()).unwrap();
     assert_eq!(back.state(), learner.state());
     assert_eq!(back.step(), 500);
@@ -156,10 +161,10 @@ fn a_saved_state_restores_exactly_and_must_fit() {
     assert!(Learner::from_state(&config, bad).is_err());
     let mut other = params(500);
     other.network.levels[0].shape = vec![4, 4];
-    let e = Learner::from_state(&other.check::<2, 2>().unwrap(), learner.state()).unwrap_err();
+    let e = Learner::from_state(&other.check::<U2, U2>().unwrap(), learner.state()).unwrap_err();
     assert_eq!(e.path, "som");
     // A learner may go on past its schedules' t_max: they stay at their final values.
-    let past = Learner::from_state(&params(100).check::<2, 2>().unwrap(), learner.state()).unwrap();
+    let past = Learner::from_state(&params(100).check::<U2, U2>().unwrap(), learner.state()).unwrap();
     assert_eq!(past.progress(), 5.0);
     let mut restarted = learner.state();
     restarted.restart =
@@ -191,14 +196,14 @@ fn a_schedule_restart_raises_the_progress_back_and_lets_it_end_again() {
     // The residual is what the learner saw after its last corrective move.
     assert!(learner.last_residual().iter().all(|v| v.is_finite()));
     // Restored, it goes on as it was.
-    let config = params(500).check::<2, 2>().unwrap();
+    let config = params(500).check::<U2, U2>().unwrap();
     let back = Learner::from_state(&config, saved).unwrap();
     assert!((back.progress() - 0.6).abs() < 1e-12);
 }
 
 #[test]
 fn a_plant_that_never_senses_its_targets_is_an_error_not_a_panic() {
-    let config = params(100).check::<2, 2>().unwrap();
+    let config = params(100).check::<U2, U2>().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let blind = Arm { blind: true, broken: false };
     let e = Learner::new(&config, &blind, Arm::target, &mut rng).unwrap_err();
@@ -226,7 +231,7 @@ fn non_finite_signals_teach_nothing() {
 fn f32_storage_learns_as_well_and_its_state_resumes_exactly() {
     let mut p = params(3000);
     p.precision = local_linear_map::Precision::F32;
-    let config = p.check::<2, 2>().unwrap();
+    let config = p.check::<U2, U2>().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut learner = Learner::new(&config, &ARM, Arm::target, &mut rng).unwrap();
     assert_eq!(learner.maps().precision(), local_linear_map::Precision::F32);
