@@ -76,7 +76,7 @@ struct Common {
     #[arg(long)]
     no_figures: bool,
     /// The figures also rasterised to PNG besides their SVG: `all` (the default), `none`, or
-    /// names separated by commas (fig12_5, fig12_6, fig12_7, fig12_9, fig12_10, adaptation);
+    /// names separated by commas (fig12_5, fig12_6, fig12_7, fig12_9, fig12_10, adaptation, postures);
     /// rasterising is most of the figures' time
     #[arg(long, value_name = "FIGURES", conflicts_with = "no_figures", value_parser = crate::figures::Png::parse)]
     png: Option<crate::figures::Png>,
@@ -377,11 +377,12 @@ impl Common {
                 }
                 let last = report.last();
                 println!(
-                    "{}: step {}: position error {:.5} m ({:.3} % of the workspace), orientation error {}; {:.2} s; results in {}",
+                    "{}: step {}: position error {:.5} m ({:.3} % of {}), orientation error {}; {:.2} s; results in {}",
                     config.name,
                     last.step,
                     last.position_m,
                     last.position_pct,
+                    config.task.position_scale(),
                     last.orientation_deg.map_or("n/a".to_owned(), |o| format!("{o:.3} deg")),
                     wall.total(),
                     out.display()

@@ -18,6 +18,7 @@ use crate::svg::{Panel, Svg, decades, to_png};
 
 mod adaptation;
 mod png;
+mod postures;
 mod strobe;
 
 pub use png::Png;
@@ -43,6 +44,9 @@ pub fn write_all(
         figures.push(("fig12_6", svg));
     }
     figures.push(("fig12_7", fig12_7(config, report)));
+    if let Some(svg) = postures::figure(experiment, report) {
+        figures.push(("postures", svg));
+    }
     if let Some(svg) = adaptation::figure(config, report) {
         figures.push(("adaptation", svg));
     }
@@ -329,7 +333,9 @@ fn fig12_7(config: &ExperimentConfig, report: &RunReport) -> String {
         }
     };
     let pos = evals.iter().map(|e| (e.step as f64, e.position_pct)).collect();
-    draw(0.0, pos, "positioning error (% of workspace length)", "positioning error", "%", "#1f4e9c");
+    let label =
+        format!("positioning error (% of {})", config.task.position_scale().trim_start_matches("the "));
+    draw(0.0, pos, &label, "positioning error", "%", "#1f4e9c");
     if has_orientation {
         let ori = evals.iter().filter_map(|e| Some((e.step as f64, e.orientation_deg?))).collect();
         draw(1.0, ori, "orientation error (degrees)", "orientation error", "deg", "#b5351b");

@@ -56,6 +56,16 @@ impl Task {
         matches!(self, Self::Wrist | Self::Gripper)
     }
 
+    /// What the task's position errors are given in per cent of (`position_pct` of
+    /// `metrics.csv`): the workspace's longest side, or a planar arm's reach.
+    #[must_use]
+    pub const fn position_scale(&self) -> &'static str {
+        match self {
+            Self::Planar(_) => "the arm's reach",
+            Self::Wrist | Self::Gripper | Self::Urdf(_) => "the workspace's length",
+        }
+    }
+
     /// The task's name in the file (`Gripper`, `Planar`, ...).
     #[must_use]
     pub const fn kind(&self) -> &'static str {

@@ -73,6 +73,13 @@ pub fn summary(config: &ExperimentConfig, report: &RunReport) -> serde_json::Val
         "name": config.name,
         "seed": config.seed,
         "steps": config.steps,
+        "task": {
+            "kind": config.task.kind(),
+            "signal_dim": config.task.input_dim(),
+            "joints": config.joints(),
+            "position_pct_of": config.task.position_scale(),
+            "has_orientation": config.task.has_orientation(),
+        },
         "final": {
             "step": last.step,
             "position_m": last.position_m,

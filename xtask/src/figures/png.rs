@@ -1,7 +1,8 @@
 //! `--png`: which of a run's figures are rasterised besides their SVG.
 
 /// The figures a run can draw, by the names of their files.
-pub const RUN_FIGURES: [&str; 6] = ["fig12_5", "fig12_6", "fig12_7", "fig12_9", "fig12_10", "adaptation"];
+pub const RUN_FIGURES: [&str; 7] =
+    ["fig12_5", "fig12_6", "fig12_7", "fig12_9", "fig12_10", "adaptation", "postures"];
 
 /// Which figures are rasterised to PNG besides their SVG (`--png`).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -12,13 +12,15 @@ mod corpus;
 mod grasping;
 mod reaching;
 mod reliability;
+mod tasks;
 
 use experiment::{Experiment, ExperimentConfig};
 
 /// An experiment file of `configs/`.
 pub fn config(name: &str) -> ExperimentConfig {
     let path = format!("{}/../../configs/{name}.ron", env!("CARGO_MANIFEST_DIR"));
-    ron::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
+    // Read as the command line reads it: a URDF file is taken from the file's folder.
+    ExperimentConfig::read(std::path::Path::new(&path)).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
 /// `config`, checked.
