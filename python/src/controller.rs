@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use experiment::RngState;
 use experiment::limits::MAX_CORRECTIONS;
 
-use crate::learner::{Dyn, build_any, controller_dimensions};
+use crate::learner::{AnyLearner, build_any, check_dimensions};
 use crate::{Signals, budget, check_size, check_steps, floats, guarded, os_error, parse, read_text};
 
 /// What `save` writes.
@@ -51,7 +51,7 @@ const SAVED_VERSION: u32 = 1;
 /// Local linear maps on a nested map, learning the caller's plant from its own moves.
 #[pyclass(module = "visuomotor._core")]
 pub struct Controller {
-    learner: Box<dyn Dyn>,
+    learner: Box<dyn AnyLearner>,
     params: ControllerParams,
     rng: ChaCha8Rng,
 }
@@ -80,9 +80,9 @@ fn effector_of<'py>(f: &'py Bound<'py, PyAny>) -> impl Fn(&[f64]) -> PyResult<Ve
 
 #[pymethods]
 impl Controller {
-    /// A controller of `inputs` signal dimensions and `joints` joints from `ControllerParams` as
-    /// JSON or RON text; levels initialised from samples draw rows of `samples` (float64 bytes
-    /// of a `(rows, inputs)` array).
+    /// A controller of `inputs` signal dimensions (1 to 64) and `joints` joints (1 to 200) from
+    /// `ControllerParams` as JSON or RON text; levels initialised from samples draw rows of
+    /// `samples` (float64 bytes of a `(rows, inputs)` array).
     #[new]
     #[pyo3(signature = (params, inputs, joints, samples, rows, format = "json", seed = 0))]
     fn new(
@@ -95,6 +95,7 @@ impl Controller {
         seed: u64,
     ) -> PyResult<Self> {
         guarded(|| {
+            check_dimensions(inputs, joints)?;
             let params: ControllerParams = parse(params, format, "params")?;
             let samples = floats(samples, rows, inputs, "samples")?;
             if rows == 0
@@ -105,13 +106,7 @@ impl Controller {
                 ));
             }
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let learner =
-                build_any(inputs, joints, params.clone(), &samples, None, &mut rng).ok_or_else(|| {
-                    PyValueError::new_err(format!(
-                        "({inputs} inputs, {joints} joints): not among the compiled dimensions {:?}",
-                        controller_dimensions()
-                    ))
-                })??;
+            let learner = build_any(inputs, joints, params.clone(), &samples, None, &mut rng)?;
             Ok(Self { learner, params, rng })
         })
     }
@@ -126,6 +121,13 @@ impl Controller {
     #[getter]
     fn joints(&self) -> usize {
         self.learner.joints()
+    }
+
+    /// Whether the dimensions are compiled fixed (the pairs of `controller_dimensions()`) rather
+    /// than chosen at run time.
+    #[getter]
+    fn fixed_size(&self) -> bool {
+        self.learner.fixed_size()
     }
 
     /// Training steps taken.
@@ -231,7 +233,7 @@ impl Controller {
     /// `OSError`; one that is truncated, not a saved controller, or of a controller estimated
     /// above 8 GiB (refused before its network is allocated) is a `ValueError`.
     #[staticmethod]
-    fn load(path: &str) -> PyResult<Self> {
+    fn load(py: Python<'_>, path: &str) -> PyResult<Self> {
         guarded(|| {
             let text = read_text(path)?;
             let size: SavedSize = parse(&text, "json", path)?;
@@ -253,8 +255,7 @@ impl Controller {
                 Some(saved.learner),
                 &mut rng,
             )
-            .ok_or_else(|| PyValueError::new_err(format!("{path}: dimensions not compiled")))?
-            .map_err(|e| PyValueError::new_err(format!("{path}: {e}")))?;
+            .map_err(|e| PyValueError::new_err(format!("{path}: {}", e.value(py))))?;
             Ok(Self { learner, params: saved.params, rng })
         })
     }

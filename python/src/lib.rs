@@ -242,5 +242,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learner::controller_dimensions, m)?)?;
     m.add("MAX_SECONDS", MAX_SECONDS)?;
     m.add("MAX_CORRECTIONS", experiment::limits::MAX_CORRECTIONS)?;
+    m.add("MAX_INPUTS", learner::MAX_INPUTS)?;
+    m.add("MAX_JOINTS", learner::MAX_JOINTS)?;
     Ok(())
 }

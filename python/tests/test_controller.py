@@ -58,8 +58,8 @@ def test_save_and_load_resume_exactly(arm, tmp_path):
 
 
 def test_errors_reach_python(arm):
-    with pytest.raises(ValueError, match="not among the compiled dimensions"):
-        vm.Controller(vm.controller_params(inputs=7), inputs=7, joints=7, samples=np.zeros((3, 7)))
+    with pytest.raises(ValueError, match="inputs: 65 is too large"):
+        vm.Controller(vm.controller_params(inputs=65), inputs=65, joints=7, samples=np.zeros((3, 65)))
     with pytest.raises(ValueError, match="params"):
         vm.Controller(dict(vm.controller_params(), steps=0), 2, 2, samples=arm.targets(10, 1))
     ctl = make(arm, steps=10)
@@ -75,7 +75,7 @@ def test_errors_reach_python(arm):
     # The plant's own exception passes through.
     with pytest.raises(Unseen, match="lost the hand"):
         ctl.train_step([0.5, 0.2], blind)
-    assert (2, 2) in vm.controller_dimensions()
+    assert (8, 5) in vm.controller_dimensions() and not make(arm, steps=10).fixed_size
 
 
 def test_a_controller_too_large_to_allocate_is_refused():

@@ -672,9 +672,13 @@ def test_a_bad_controller_file_is_refused(tmp_path, saved_controller):
     huge["learner"]["som"]["spec"] = dict(spec, levels=[dict(spec["levels"][0], shape=[100_000, 100_000])])
     (tmp_path / "huge.json").write_text(json.dumps(huge))
     files["huge"] = (tmp_path / "huge.json", ValueError, "GiB")
+    # Dimensions the saved state does not fit, and dimensions no controller may have.
     other = dict(saved, inputs=7, joints=7)
     (tmp_path / "other.json").write_text(json.dumps(other))
-    files["other"] = (tmp_path / "other.json", ValueError, "other.json: dimensions not compiled")
+    files["other"] = (tmp_path / "other.json", ValueError, "other.json: .*initial_posture")
+    wide = dict(saved, inputs=10**15)
+    (tmp_path / "wide.json").write_text(json.dumps(wide))
+    files["wide"] = (tmp_path / "wide.json", ValueError, "wide.json: .*inputs: 1000000000000000 is outside")
     mismatch = json.loads(json.dumps(saved))
     mismatch["learner"]["phi"] = mismatch["learner"]["phi"][:-1]
     (tmp_path / "mismatch.json").write_text(json.dumps(mismatch))

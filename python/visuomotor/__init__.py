@@ -38,6 +38,12 @@ MAX_SECONDS: float = _core.MAX_SECONDS
 MAX_CORRECTIONS: int = _core.MAX_CORRECTIONS
 """The most corrective moves of a :meth:`Controller.trial`, as of a test in an experiment."""
 
+MAX_INPUTS: int = _core.MAX_INPUTS
+"""The largest signal dimension of a :class:`Controller` (64)."""
+
+MAX_JOINTS: int = _core.MAX_JOINTS
+"""The most joints of a :class:`Controller` (200)."""
+
 __all__ = [
     "NestedSom",
     "Controller",
@@ -50,6 +56,8 @@ __all__ = [
     "controller_dimensions",
     "MAX_SECONDS",
     "MAX_CORRECTIONS",
+    "MAX_INPUTS",
+    "MAX_JOINTS",
 ]
 
 Schedule = Any
@@ -339,7 +347,10 @@ class NestedSom:
 
 
 def controller_dimensions() -> list[tuple[int, int]]:
-    """The (signal dimension, joints) pairs a :class:`Controller` may have."""
+    """The (signal dimension, joints) pairs a :class:`Controller` runs with fixed, compiled
+    dimensions, the fastest: the book's (8, 5) and (4, 3). Every other pair, 1 to
+    :data:`MAX_INPUTS` inputs and 1 to :data:`MAX_JOINTS` joints, runs with dimensions chosen at
+    run time (the same results, somewhat slower)."""
     return _core.controller_dimensions()
 
 
@@ -374,8 +385,11 @@ class Controller:
     ``phi + A (u - w)`` and corrective moves ``A (u - v)``; each training step learns from the
     plant's own moves.
 
-    Your plant is a function ``effector(joints) -> signal`` (joint angles in, the signal your
-    sensors see of the end effector out); targets are given as signals. ``params`` are
+    ``inputs`` (1 to :data:`MAX_INPUTS`) is the signal dimension, ``joints`` (1 to
+    :data:`MAX_JOINTS`) the number of joints; the pairs of :func:`controller_dimensions` are
+    compiled with fixed sizes, any other runs with sizes chosen at run time. Your plant is a
+    function ``effector(joints) -> signal`` (joint angles in, the signal your sensors see of the
+    end effector out); targets are given as signals. ``params`` are
     ``ControllerParams`` as a dict (see :func:`controller_params`) or RON text; ``samples`` are
     target signals for the levels that start from samples.
     """
@@ -398,7 +412,8 @@ class Controller:
             if "output_rate" in p:
                 p["output_rate"] = _schedule(p["output_rate"])
             text, fmt = json.dumps(p), "json"
-        inputs, joints = _integer(inputs, "inputs", 1), _integer(joints, "joints", 1)
+        inputs = _integer(inputs, "inputs", 1, MAX_INPUTS)
+        joints = _integer(joints, "joints", 1, MAX_JOINTS)
         s = np.zeros((0, inputs)) if samples is None else _matrix(samples, "samples", inputs, allow_empty=True)
         self._c = _core.Controller(text, inputs, joints, s.tobytes(), s.shape[0], fmt, _integer(seed, "seed"))
 
@@ -411,6 +426,12 @@ class Controller:
     def joints(self) -> int:
         """Number of joints."""
         return self._c.joints
+
+    @property
+    def fixed_size(self) -> bool:
+        """Whether the dimensions are compiled fixed (a pair of :func:`controller_dimensions`)
+        rather than chosen at run time."""
+        return self._c.fixed_size
 
     @property
     def step(self) -> int:

@@ -12,19 +12,17 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use experiment::{Checkpoint, Experiment, SavedLearner, TaskLearner, test_set};
-use faer::Mat;
-use grasp::{Cylinder, GripperPlant, World, WorldPlant, WristPlant, measured_trial};
-use local_linear_map::{Learner, signal_jacobian};
-use nalgebra::{Const, SMatrix, SVector};
-use rand::SeedableRng;
-use rand::rngs::ChaCha8Rng;
+use experiment::{Checkpoint, Experiment, SavedLearner, TaskLearner};
+use grasp::{GripperPlant, World, WristPlant};
 
 use crate::Failure;
 use crate::files::write_atomic;
 use crate::svg::to_png;
 
 mod figure;
+mod leaves;
+
+use leaves::analyse;
 
 /// `cargo xtask analyse RESULTS_DIR`.
 #[derive(Debug, clap::Args)]
@@ -123,13 +121,11 @@ impl Analyse {
             TaskLearner::Wrist(l) => {
                 analyse(l, &WristPlant { arm: world.wrist_arm(), rig: world.rig() }, &experiment, self.h)
             }
-            TaskLearner::Dynamic(_) => {
-                return Err(Failure::Input(format!(
-                    "{}: the analysis of a {} arm's learner is not written yet (only the book's arms)",
-                    path.display(),
-                    experiment.config().task.kind()
-                )));
-            }
+            TaskLearner::Dynamic(l) => match experiment.scenes() {
+                experiment::tasks::Scenes::Planar(s) => analyse(l, &s[0].1.plant(), &experiment, self.h),
+                experiment::tasks::Scenes::Urdf(s) => analyse(l, &s[0].1.plant(), &experiment, self.h),
+                experiment::tasks::Scenes::Book => unreachable!("the book's learners are of fixed size"),
+            },
         };
         let table = report(&experiment, &leaves, self.worst);
         print!("{table}");
@@ -137,12 +133,16 @@ impl Analyse {
         write_atomic(&self.dir.join("analysis.csv"), leaves_csv(&leaves).as_bytes())?;
         let json = serde_json::to_string_pretty(&leaves).map_err(|e| Failure::Other(e.to_string()))?;
         write_atomic(&self.dir.join("analysis.json"), json.as_bytes())?;
-        let svg = figure::figure(&experiment, &world, &leaves, &points);
-        write_atomic(&self.dir.join("analysis.svg"), svg.as_bytes())?;
-        let png = to_png(&svg, 2.0).map_err(|e| Failure::Other(format!("analysis.png: {e}")))?;
-        write_atomic(&self.dir.join("analysis.png"), &png)?;
+        // The figure draws the book's workspace in its cameras' view.
+        if experiment.config().task.is_book() {
+            let svg = figure::figure(&experiment, &world, &leaves, &points);
+            write_atomic(&self.dir.join("analysis.svg"), svg.as_bytes())?;
+            let png = to_png(&svg, 2.0).map_err(|e| Failure::Other(format!("analysis.png: {e}")))?;
+            write_atomic(&self.dir.join("analysis.png"), &png)?;
+        }
         eprintln!(
-            "wrote analysis.txt, analysis.csv, analysis.json and analysis.svg/png in {}",
+            "wrote analysis.txt, analysis.csv, analysis.json{} in {}",
+            if experiment.config().task.is_book() { " and analysis.svg/png" } else { "" },
             self.dir.display()
         );
         Ok(())
@@ -194,81 +194,6 @@ pub(crate) fn load_from(dir: &Path) -> Result<(PathBuf, SavedLearner), Failure> 
         }
     };
     Ok((path, saved))
-}
-
-/// A faer matrix of a nalgebra one (both column-major).
-fn to_faer<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Mat<f64> {
-    Mat::from_fn(R, C, |i, j| m[(i, j)])
-}
-
-fn analyse<const IN: usize, const OUT: usize, P: WorldPlant<Const<IN>, Const<OUT>>>(
-    learner: &Learner<Const<IN>, Const<OUT>>,
-    plant: &P,
-    experiment: &Experiment,
-    h: f64,
-) -> (Vec<LeafReport>, Vec<TestPoint>) {
-    let som = learner.som();
-    let maps = learner.maps();
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
-    // The test set, tested as the run tests it: each cylinder's leaf and errors.
-    let tests: Vec<Cylinder> = test_set(experiment);
-    let corrections = experiment.config().evaluation.corrections;
-    let mut per_leaf = vec![(0usize, 0.0, 0.0); som.leaf_count()];
-    let mut points = Vec::new();
-    for c in &tests {
-        let Ok(u) = plant.target_signal(c, &mut rng) else { continue };
-        let Ok(o) = measured_trial(learner, plant, c, &u, corrections, &mut rng) else { continue };
-        let entry = &mut per_leaf[o.trial.leaf];
-        entry.0 += 1;
-        entry.1 += o.error.position;
-        entry.2 += o.error.orientation_deg.unwrap_or(0.0);
-        points.push(TestPoint { centre: c.centre, position_m: o.error.position });
-    }
-    let has_orientation = experiment.config().task.has_orientation();
-    let mut leaves = Vec::new();
-    for (leaf, &(wins, pos, ori)) in per_leaf.iter().enumerate() {
-        let phi: SVector<f64, OUT> = maps.phi(leaf);
-        let Ok(j) = signal_jacobian(plant, &phi, h, &mut rng) else { continue };
-        let a = to_faer(&maps.matrix(leaf));
-        let jf = to_faer(&j);
-        let aj = &a * &jf;
-        let singular = |m: &Mat<f64>| m.singular_values().unwrap_or_default();
-        let cond = |s: &[f64]| match (s.first(), s.last()) {
-            (Some(&hi), Some(&lo)) if lo > 0.0 => hi / lo,
-            _ => f64::INFINITY,
-        };
-        let (singular_a, singular_aj) = (singular(&a), singular(&aj));
-        let pinv_error = jf.thin_svd().map_or(f64::NAN, |svd| {
-            let pinv = svd.pseudoinverse();
-            (&a - &pinv).norm_l2() / pinv.norm_l2()
-        });
-        let eigenvalues: Vec<(f64, f64)> =
-            aj.eigenvalues().map(|ev| ev.iter().map(|z| (z.re, z.im)).collect()).unwrap_or_default();
-        let contraction = eigenvalues.iter().map(|&(re, im)| (1.0 - re).hypot(im)).fold(0.0, f64::max);
-        let mut path = Vec::with_capacity(som.depth());
-        let mut node = leaf;
-        for k in (0..som.depth()).rev() {
-            let size = som.lattice(k).size();
-            path.push(node % size);
-            node /= size;
-        }
-        path.reverse();
-        leaves.push(LeafReport {
-            leaf,
-            path,
-            cond_a: cond(&singular_a),
-            singular_a,
-            cond_aj: cond(&singular_aj),
-            singular_aj,
-            pinv_error,
-            eigenvalues,
-            contraction,
-            wins,
-            mean_position_m: (wins > 0).then(|| pos / wins as f64),
-            mean_orientation_deg: (wins > 0 && has_orientation).then(|| ori / wins as f64),
-        });
-    }
-    (leaves, points)
 }
 
 /// The `q`-quantile of sorted values (nearest rank).

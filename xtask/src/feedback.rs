@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use experiment::{CorrectionsError, TaskLearner};
+use experiment::CorrectionsError;
 
 use crate::Failure;
 use crate::files::write_atomic;
@@ -64,9 +64,6 @@ impl Feedback {
             let (path, saved) = crate::analyse::load_from(dir)?;
             let (experiment, learner) =
                 saved.restore().map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
-            let TaskLearner::Gripper(learner) = learner else {
-                return Err(Failure::Input(format!("{}: not a gripper run", dir.display())));
-            };
             let config = experiment.config();
             seconds += experiment::limits::test_seconds(config, k_max)
                 + experiment::limits::calibration_seconds(config);

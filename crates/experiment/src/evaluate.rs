@@ -154,10 +154,17 @@ mod nan_as_null {
     }
 }
 
-/// Draws the fixed test set of an experiment.
+/// Draws the fixed test set of an experiment, from its task's scene.
 #[must_use]
 pub fn test_set(experiment: &Experiment) -> Vec<Cylinder> {
-    crate::scene::test_targets(experiment.world(), &experiment.config().evaluation)
+    use crate::scene::test_targets;
+    use crate::tasks::Scenes;
+    let e = &experiment.config().evaluation;
+    match experiment.scenes() {
+        Scenes::Book => test_targets(experiment.world(), e),
+        Scenes::Planar(s) => test_targets(&s[0].1, e),
+        Scenes::Urdf(s) => test_targets(&s[0].1, e),
+    }
 }
 
 /// One test trial's numbers, for summing in test-set order.
@@ -370,31 +377,4 @@ where
         by_corrections,
         world: 0,
     }
-}
-
-/// The test errors of a trained gripper learner after each number of corrective moves in `ks`
-/// (increasing, each at least 1), on the experiment's test set with its special-end rule
-/// (learned again by the same deterministic calibration, if the experiment learns one): for
-/// learners saved by runs that did not report them.
-///
-/// # Errors
-/// [`crate::RunError::Options`] at `corrections` if `ks` is not as
-/// [`crate::limits::check_corrections_list`] requires (1 to 16 increasing numbers, each from 1 to
-/// [`crate::limits::MAX_CORRECTIONS`]); and if the calibration fails.
-pub fn corrections_errors(
-    experiment: &Experiment,
-    learner: &Learner<nalgebra::U8, nalgebra::U5>,
-    ks: &[usize],
-    pool: Option<&rayon::ThreadPool>,
-) -> Result<Vec<CorrectionsError>, crate::RunError> {
-    crate::limits::check_corrections_list("corrections", ks).map_err(crate::RunError::Options)?;
-    let mut evaluation = experiment.config().evaluation.clone();
-    evaluation.report_corrections = ks.to_vec();
-    let (rule, _) = crate::special_end::special_end_rule(experiment)?;
-    let world = experiment.world();
-    let plant = grasp::GripperPlant::new(world, experiment.config().learner.slide, rule);
-    let tests = test_set(experiment);
-    let signals = exact_signals(&plant, &tests);
-    Ok(evaluate_with(learner, &plant, world, &tests, signals.as_deref(), &evaluation, true, pool)
-        .by_corrections)
 }

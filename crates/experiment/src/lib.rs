@@ -4,6 +4,7 @@ mod changes;
 mod check;
 mod checkpoint;
 mod config;
+mod corrections;
 mod evaluate;
 mod floor;
 mod helpers;
@@ -25,7 +26,8 @@ pub use checkpoint::{
     CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState, Seal, StoredOptions, fnv1a,
 };
 pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Remedy, Task, Training};
-pub use evaluate::{CorrectionsError, Evaluation, corrections_errors, evaluate, test_set};
+pub use corrections::corrections_errors;
+pub use evaluate::{CorrectionsError, Evaluation, evaluate, test_set};
 pub use floor::floor;
 pub use load::LoadError;
 pub use local_linear_map::{ConfigError, LearnerState, LevelInit, LevelParams, NetworkParams};

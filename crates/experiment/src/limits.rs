@@ -496,7 +496,7 @@ mod tests {
             (&[], "corrections: needs at least one number of corrective moves"),
             (&[2, 1], "corrections[1]: 1 does not follow 2 in increasing order"),
         ] {
-            let e = crate::corrections_errors(&experiment, &state, ks, None).unwrap_err();
+            let e = crate::corrections_errors(&experiment, &crate::TaskLearner::Gripper(Box::new(state.clone())), ks, None).unwrap_err();
             assert!(matches!(&e, crate::RunError::Options(e) if e.to_string() == message), "{ks:?}: {e}");
         }
         assert!(start.elapsed().as_secs_f64() < 1.0, "refused before the test set is tried");
