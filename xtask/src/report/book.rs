@@ -38,6 +38,10 @@ pub(crate) fn describe(name: &str) -> (&'static str, &'static str) {
             ("The book makes one corrective move at test.", "Ours: the errors after K corrective moves.")
         }
         "analysis" => ("No counterpart in the book.", "Ours: where in the workspace the learned maps err."),
+        "postures" => (
+            "No counterpart in the book (its arm is the 5-DOF arm with gripper).",
+            "Ours: a planar or URDF arm's postures after its corrections for the first test targets.",
+        ),
         _ => ("", ""),
     }
 }
