@@ -89,8 +89,17 @@ pub(crate) struct RunFolder {
 }
 
 /// The figures a run may hold, in page order.
-pub(crate) const FIGURES: [&str; 9] =
-    ["fig12_7", "fig12_5", "fig12_6", "postures", "fig12_9", "fig12_10", "adaptation", "feedback", "analysis"];
+pub(crate) const FIGURES: [&str; 9] = [
+    "fig12_7",
+    "fig12_5",
+    "fig12_6",
+    "postures",
+    "fig12_9",
+    "fig12_10",
+    "adaptation",
+    "feedback",
+    "analysis",
+];
 
 impl RunFolder {
     fn load(dir: &Path, reading: &mut Reading) -> Result<Self, Failure> {

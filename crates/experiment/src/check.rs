@@ -197,6 +197,33 @@ impl ExperimentConfig {
             }
             ConfigError::finite_positive("learner.training.gain", gain)?;
         }
+        let grasp = self.check_grasp()?;
+        self.check_evaluation()?;
+        self.check_remedy()?;
+        l.special_end.check("learner.special_end")?;
+        if self.task != Task::Gripper && l.special_end != SpecialEnd::Book {
+            // A URDF tool's cylinders take the book's rule; its calibration is the gripper's.
+            return Err(ConfigError::new(
+                "learner.special_end",
+                "the arm without gripper sees points, not bars: only Book applies",
+            ));
+        }
+        self.check_figures()?;
+        check_cost(&self, self.task.input_dim(), self.joints(), budget)?;
+        let (gripper, slide) = (self.task == Task::Gripper, l.slide);
+        let mut worlds = crate::changes::worlds(&self.world, &self.changes, self.steps, &|w| {
+            let world = World::new(w)?;
+            if gripper {
+                check_reach(w, slide)?;
+            }
+            Ok(world)
+        })?;
+        worlds[0].1 = world;
+        Ok(Experiment { config: self, worlds, controller, grasp, scenes })
+    }
+
+    /// The grasp strategy, checked (the gripper task only).
+    fn check_grasp(&self) -> Result<Option<GraspStrategy>, ConfigError> {
         let grasp = match &self.grasp {
             Some(_) if self.task != Task::Gripper => {
                 return Err(ConfigError::new("grasp", "grasps need the arm with gripper"));
@@ -223,6 +250,11 @@ impl ExperimentConfig {
                 ),
             ));
         }
+        Ok(grasp)
+    }
+
+    /// The tests: their period, size and corrections.
+    fn check_evaluation(&self) -> Result<(), ConfigError> {
         let e = &self.evaluation;
         if e.every == 0 {
             return Err(ConfigError::new("evaluation.every", "must be at least 1"));
@@ -238,6 +270,12 @@ impl ExperimentConfig {
         }
         crate::limits::check_corrections("evaluation.corrections", e.corrections)?;
         crate::limits::check_reported_corrections("evaluation.report_corrections", &e.report_corrections)?;
+        Ok(())
+    }
+
+    /// The schedule restart of relearning after a change.
+    fn check_remedy(&self) -> Result<(), ConfigError> {
+        let l = &self.learner;
         if let Some(r) = l.remedy {
             if !(r.rise.is_finite() && r.rise > 1.0) {
                 return Err(ConfigError::new(
@@ -255,14 +293,11 @@ impl ExperimentConfig {
                 return Err(ConfigError::new("learner.remedy.restart_over", "must be at least 1"));
             }
         }
-        l.special_end.check("learner.special_end")?;
-        if self.task != Task::Gripper && l.special_end != SpecialEnd::Book {
-            // A URDF tool's cylinders take the book's rule; its calibration is the gripper's.
-            return Err(ConfigError::new(
-                "learner.special_end",
-                "the arm without gripper sees points, not bars: only Book applies",
-            ));
-        }
+        Ok(())
+    }
+
+    /// The figures' snapshots and the sub-lattice Fig. 12.6 shows.
+    fn check_figures(&self) -> Result<(), ConfigError> {
         if self.figures.snapshots.len() > MAX_SNAPSHOTS {
             return Err(ConfigError::new(
                 "figures.snapshots",
@@ -295,17 +330,7 @@ impl ExperimentConfig {
                 format!("{} is outside the lattice side {}", self.figures.subnet[i], top[i]),
             ));
         }
-        check_cost(&self, self.task.input_dim(), self.joints(), budget)?;
-        let (gripper, slide) = (self.task == Task::Gripper, l.slide);
-        let mut worlds = crate::changes::worlds(&self.world, &self.changes, self.steps, &|w| {
-            let world = World::new(w)?;
-            if gripper {
-                check_reach(w, slide)?;
-            }
-            Ok(world)
-        })?;
-        worlds[0].1 = world;
-        Ok(Experiment { config: self, worlds, controller, grasp, scenes })
+        Ok(())
     }
 }
 

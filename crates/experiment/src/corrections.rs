@@ -71,5 +71,6 @@ where
     DefaultAllocator: Dims<I, O>,
 {
     let signals = exact_signals(plant, tests);
-    evaluate_with(learner, plant, scene, tests, signals.as_deref(), evaluation, has_orientation, pool).by_corrections
+    evaluate_with(learner, plant, scene, tests, signals.as_deref(), evaluation, has_orientation, pool)
+        .by_corrections
 }

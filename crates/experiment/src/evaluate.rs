@@ -240,7 +240,7 @@ where
     let records: Vec<TrialRecords> = match pool {
         Some(pool) => {
             use rayon::prelude::*;
-            let chunks: Vec<_> = crate::testing::chunks(tests.len()).collect();
+            let chunks: Vec<_> = crate::periodic_tests::chunks(tests.len()).collect();
             pool.install(|| {
                 chunks
                     .par_iter()

@@ -197,7 +197,7 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let leaf_values = c.leaves * (joints + joints * inputs);
     // The state lives in the learner, in a report's copy, in a checkpoint's (and its JSON text,
     // about 25 bytes a value) and in the copies of the tests under way beside training.
-    let copies = 3.0 + crate::testing::MAX_PENDING_TESTS as f64;
+    let copies = 3.0 + crate::periodic_tests::MAX_PENDING_TESTS as f64;
     let state_bytes = (c.weight_values + leaf_values) * (8.0 * copies + 25.0);
     let scratch_bytes = c.nodes * 2.0 * 12.0 + c.leaves * 2.0 * 12.0;
     let snapshots = (config.figures.snapshots.len() + 1) as f64;
@@ -206,7 +206,7 @@ pub fn estimate(config: &ExperimentConfig, input_dim: usize, joints: usize) -> C
     let tests = (config.steps / e.every.max(1)) as f64 + 2.0;
     // A trial's record is kept until its test is summed, for every test under way.
     let test_set_bytes =
-        cylinders * (48.0 + 8.0 * inputs + 96.0 * (1.0 + crate::testing::MAX_PENDING_TESTS as f64));
+        cylinders * (48.0 + 8.0 * inputs + 96.0 * (1.0 + crate::periodic_tests::MAX_PENDING_TESTS as f64));
     let results_bytes = tests * (96.0 + 8.0 * c.depth);
     let grasp = config.grasp.as_ref();
     let moves = grasp.map_or(0.0, |g| g.approach_moves().max(g.max_moves) as f64 + 3.0);
@@ -496,7 +496,13 @@ mod tests {
             (&[], "corrections: needs at least one number of corrective moves"),
             (&[2, 1], "corrections[1]: 1 does not follow 2 in increasing order"),
         ] {
-            let e = crate::corrections_errors(&experiment, &crate::TaskLearner::Gripper(Box::new(state.clone())), ks, None).unwrap_err();
+            let e = crate::corrections_errors(
+                &experiment,
+                &crate::TaskLearner::Gripper(Box::new(state.clone())),
+                ks,
+                None,
+            )
+            .unwrap_err();
             assert!(matches!(&e, crate::RunError::Options(e) if e.to_string() == message), "{ks:?}: {e}");
         }
         assert!(start.elapsed().as_secs_f64() < 1.0, "refused before the test set is tried");

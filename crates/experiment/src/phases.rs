@@ -9,8 +9,8 @@ use local_linear_map::{ControllerConfig, Learner};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
-use crate::helpers::Helpers;
 use crate::special_end::{special_end_rule, with_agreements};
+use crate::threads::Helpers;
 use crate::train::{Start, Trained, Training, train};
 use crate::{Control, Evaluation, Event, Experiment, GraspResult, Outcome, RunError, RunOptions, test_set};
 

@@ -9,9 +9,9 @@ use local_linear_map::{ConfigError, LearnerState};
 use nested_som::NestedSom;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
-use crate::helpers::Helpers;
 use crate::special_end::SpecialEndReport;
 use crate::tasks::{PlanarScene, Scenes, UrdfScene};
+use crate::threads::Helpers;
 use crate::train::{Start, Training, reach_only};
 use crate::{Controller, Evaluation, Experiment};
 

@@ -1,5 +1,5 @@
 //! **The trial loop**: training steps on random cylinders, a test every so many steps with
-//! learning paused (at once, or beside training: `testing.rs`), snapshots for the figures and checkpoints, from the start or from a
+//! learning paused (at once, or beside training: `periodic_tests.rs`), snapshots for the figures and checkpoints, from the start or from a
 //! checkpoint.
 
 use std::sync::Arc;
@@ -12,9 +12,9 @@ use rand::rngs::ChaCha8Rng;
 
 use crate::checkpoint::{CHECKPOINT_VERSION, Checkpoint, RngState};
 use crate::evaluate::exact_signals;
-use crate::helpers::Helpers;
+use crate::periodic_tests::{Current, Tests};
 use crate::scene::{Scene, index_after, test_targets};
-use crate::testing::{Current, Tests};
+use crate::threads::Helpers;
 use crate::{Control, Event, Experiment, RunError, RunReport, Snapshot};
 
 /// Training cylinders in a row that may fail (not seen) before a run gives up.
@@ -66,6 +66,11 @@ pub(crate) enum Start {
 /// state. Before the training step after a change's step, the world changes: a test in the old
 /// world (if that step had none), the change, a test in the new world. With helpers the tests
 /// run beside training, each on a copy of the learner; the report is the same.
+///
+/// Why this function is long: it is the trial loop, read as one, the three starts (fresh, a
+/// checkpoint, a learned state), the world changes, the steps, the tests, the snapshots and
+/// the checkpoints in the order they happen; its parts share the learner, the generator and
+/// the report, and split apart each would take most of them.
 #[allow(clippy::too_many_lines)]
 pub(crate) fn train<'w, W: Scene, I: Dim, O: Dim, P: WorldPlant<I, O> + Send + Sync + 'w>(
     setup: &Training<'_, 'w, W, I, O, P>,

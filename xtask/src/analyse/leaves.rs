@@ -88,4 +88,3 @@ where
     }
     (leaves, points)
 }
-

@@ -178,7 +178,7 @@ impl PlanarScene {
                 return Err(ConfigError::new(
                     "task.targets",
                     format!(
-                        "corner ({}, {}) lies {d} from the base, outside the arm's reach {min_reach} to {reach}",
+                        "corner ({}, {}) lies {d:.4} from the base, outside the arm's reach {min_reach:.4} to {reach:.4}",
                         corner.0, corner.1
                     ),
                 ));

@@ -10,7 +10,7 @@ use local_linear_map::{Dims, Learner};
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
 use crate::evaluate::{TrialRecords, summarise, trial_records};
-use crate::helpers::Helpers;
+use crate::threads::Helpers;
 use crate::{Control, Evaluation, Event, RunReport};
 
 /// A scene of the run, its plant and (for exact cameras) the test set's signals in it.
