@@ -306,6 +306,7 @@ mod tests {
             failed: 0,
             by_corrections: Vec::new(),
             world,
+            moves_per_trial: 2.0,
         }
     }
 

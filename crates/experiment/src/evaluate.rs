@@ -46,6 +46,16 @@ pub struct Evaluation {
     /// change `i`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub world: usize,
+    /// Mean number of arm moves a test trial made, each sensed: the gross move, the corrective
+    /// moves, and with backtracked corrections every rejected try (and the move back). Absent
+    /// (NaN) in a test no trial of which was carried out, and in tests saved before it was kept.
+    #[serde(default = "nan", with = "nan_as_null")]
+    pub moves_per_trial: f64,
+}
+
+/// For serde: a missing number is NaN.
+const fn nan() -> f64 {
+    f64::NAN
 }
 
 /// For serde: whether a count is 0.
@@ -175,6 +185,7 @@ struct TrialRecord {
     orientation: f64,
     gross_orientation: f64,
     quantisation: [f64; nested_som::MAX_DEPTH],
+    moves: usize,
 }
 
 /// The records of a run of consecutive trials of a test: `None` for a trial that could not be
@@ -317,6 +328,7 @@ where
             orientation: outcome.error.orientation_deg.unwrap_or(0.0),
             gross_orientation: outcome.gross_error.orientation_deg.unwrap_or(0.0),
             quantisation,
+            moves: outcome.trial.moves(),
         })
     };
     let trials = range.map(&mut one).collect();
@@ -340,12 +352,14 @@ where
     let report = &evaluation.report_corrections;
     let mut quantisation = vec![0.0; depth];
     let (mut pos, mut ori, mut gpos, mut gori, mut n, mut failed) = (0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
+    let mut moves = 0usize;
     for r in records.iter().flat_map(|r| &r.trials) {
         let Some(r) = r else {
             failed += 1;
             continue;
         };
         n += 1;
+        moves += r.moves;
         pos += r.position;
         gpos += r.gross_position;
         ori += r.orientation;
@@ -376,5 +390,6 @@ where
         failed,
         by_corrections,
         world: 0,
+        moves_per_trial: moves as f64 / n_f,
     }
 }

@@ -89,6 +89,7 @@ pub fn summary(config: &ExperimentConfig, report: &RunReport) -> serde_json::Val
             "gross_orientation_deg": last.gross_orientation_deg,
             "quantisation": last.quantisation,
             "failed_tests": last.failed,
+            "moves_per_test_trial": last.moves_per_trial,
             "by_corrections": last.by_corrections,
         },
         "special_end": report.special_end.as_deref().map(|e| serde_json::json!({

@@ -28,6 +28,8 @@ fn chapter12_learns_in_three_thousand_steps() {
     // The corrective move helps: the error after it is below the gross move's.
     assert!(last.position_m < last.gross_position_m);
     assert_eq!(report.skipped_steps, 0);
+    // The book's test trial: the gross move and one correction.
+    assert_eq!(last.moves_per_trial, 2.0);
     assert_eq!(report.snapshots.iter().map(|s| s.step).collect::<Vec<_>>(), vec![0, 1000, 3000]);
 }
 

@@ -233,11 +233,17 @@ fn a_test_with_no_trial_saves_null_and_reads_back_nan() {
             share_carrying_95pct: f64::NAN,
         }],
         world: 0,
+        moves_per_trial: f64::NAN,
     };
     let text = serde_json::to_string(&e).unwrap();
     assert!(!text.contains("NaN") && text.contains("null"), "{text}");
     let back: experiment::Evaluation = serde_json::from_str(&text).unwrap();
     assert!(back.position_m.is_nan() && back.gross_position_m.is_nan() && back.quantisation[0].is_nan());
     assert!(back.by_corrections[0].share_carrying_95pct.is_nan() && back.by_corrections[0].corrections == 2);
+    assert!(back.moves_per_trial.is_nan());
+    // A test saved before the moves were kept reads as NaN moves.
+    let old = text.replace(",\"moves_per_trial\":null", "");
+    assert_ne!(old, text);
+    assert!(serde_json::from_str::<experiment::Evaluation>(&old).unwrap().moves_per_trial.is_nan());
     assert_eq!((back.quantisation[1], back.orientation_deg, back.failed), (0.5, Some(2.0), 10));
 }

@@ -32,6 +32,9 @@ fn a_redundant_planar_arm_learns_in_every_seed() {
             last.by_corrections.iter().find(|e| e.corrections == n).unwrap().position_pct_of_workspace
         };
         assert!(k(10) <= k(1) + 1e-12, "seed {seed}: {:?}", last.by_corrections);
+        // Every tried move counted: the gross move and ten corrections of up to five tries
+        // each, and a move back after a rejected last try.
+        assert!((11.0..=52.0).contains(&last.moves_per_trial), "seed {seed}: {} moves", last.moves_per_trial);
     }
 }
 
