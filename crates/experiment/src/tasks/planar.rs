@@ -158,7 +158,12 @@ impl PlanarScene {
             Limits::Each(each) => Some(each.clone()),
         };
         let chain = PlanarChain::new(links, limits).map_err(|e| {
-            let field = if e.to_string().contains("limit") { "task.limits" } else { "task.links" };
+            use kinematics::ChainError;
+            let field = match &e {
+                ChainError::Limits { .. } | ChainError::LimitCount { .. } => "task.limits",
+                ChainError::BadNumber { field, .. } if field.starts_with("limit") => "task.limits",
+                _ => "task.links",
+            };
             ConfigError::new(field, e.to_string())
         })?;
         let r = params.targets;

@@ -145,6 +145,8 @@ fn planar_configs_are_checked_with_the_field_named() {
     assert!(e.starts_with("task.links"), "{e}");
     let e = with(&|c| planar(c).limits = Limits::All { low: 1.0, high: -1.0 });
     assert!(e.starts_with("task.limits"), "{e}");
+    let e = with(&|c| planar(c).limits = Limits::All { low: f64::NAN, high: 1.0 });
+    assert!(e.starts_with("task.limits"), "{e}");
     let e = with(&|c| planar(c).limits = Limits::Each(vec![(-1.0, 1.0); 3]));
     assert!(e.starts_with("task.limits"), "{e}");
     let e = with(&|c| planar(c).targets.max = (0.3, 1.2));
