@@ -210,7 +210,12 @@ fn no_build_output_can_be_committed() {
         );
     }
     // And what is the project's own is not ignored.
-    let kept = ["crates/nested-som/src/lib.rs", "configs/chapter12.ron", "docs/arm.urdf", "configs/robots/panda.urdf"];
+    let kept = [
+        "crates/nested-som/src/lib.rs",
+        "configs/chapter12.ron",
+        "docs/arm.urdf",
+        "configs/robots/panda.urdf",
+    ];
     let wrongly = ignored_of(&kept);
     assert!(wrongly.is_empty(), "ignored: {wrongly:?}");
 }
