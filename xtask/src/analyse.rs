@@ -121,11 +121,10 @@ impl Analyse {
             TaskLearner::Wrist(l) => {
                 analyse(l, &WristPlant { arm: world.wrist_arm(), rig: world.rig() }, &experiment, self.h)
             }
-            TaskLearner::Dynamic(l) => match experiment.scenes() {
-                experiment::tasks::Scenes::Planar(s) => analyse(l, &s[0].1.plant(), &experiment, self.h),
-                experiment::tasks::Scenes::Urdf(s) => analyse(l, &s[0].1.plant(), &experiment, self.h),
-                experiment::tasks::Scenes::Book => unreachable!("the book's learners are of fixed size"),
-            },
+            TaskLearner::Dynamic(l) => experiment
+                .scenes()
+                .with(leaves::Dynamic { learner: l, experiment: &experiment, h: self.h })
+                .expect("a learner of run-time size is of a task with scenes of its own"),
         };
         let table = report(&experiment, &leaves, self.worst);
         print!("{table}");

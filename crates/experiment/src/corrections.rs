@@ -4,10 +4,11 @@
 
 use grasp::{Cylinder, WorldPlant};
 use local_linear_map::{Dims, Learner};
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::{DefaultAllocator, Dim, Dyn};
 
 use crate::evaluate::{evaluate_with, exact_signals};
 use crate::scene::Scene;
+use crate::tasks::{SceneUser, TaskScene};
 use crate::{CorrectionsError, EvaluationConfig, Experiment, test_set};
 
 /// The test errors of a trained learner of `experiment` after each number of corrective moves
@@ -30,7 +31,6 @@ pub fn corrections_errors(
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<CorrectionsError>, crate::RunError> {
     use crate::TaskLearner;
-    use crate::tasks::Scenes;
     crate::limits::check_corrections_list("corrections", ks).map_err(crate::RunError::Options)?;
     let mut evaluation = experiment.config().evaluation.clone();
     evaluation.report_corrections = ks.to_vec();
@@ -47,13 +47,10 @@ pub fn corrections_errors(
             let plant = grasp::WristPlant { arm: world.wrist_arm(), rig: world.rig() };
             errors_after(l, &plant, world, &tests, &evaluation, has_orientation, pool)
         }
-        (TaskLearner::Dynamic(l), Scenes::Planar(s)) => {
-            errors_after(l, &s[0].1.plant(), &s[0].1, &tests, &evaluation, has_orientation, pool)
+        (TaskLearner::Dynamic(learner), scenes) => {
+            let user = Errors { learner, tests: &tests, evaluation: &evaluation, has_orientation, pool };
+            scenes.with(user).expect("a learner of run-time size is of a task with scenes of its own")
         }
-        (TaskLearner::Dynamic(l), Scenes::Urdf(s)) => {
-            errors_after(l, &s[0].1.plant(), &s[0].1, &tests, &evaluation, has_orientation, pool)
-        }
-        (TaskLearner::Dynamic(_), Scenes::Book) => panic!("a learner of run-time size for a book's task"),
     })
 }
 
@@ -73,4 +70,30 @@ where
     let signals = exact_signals(plant, tests);
     evaluate_with(learner, plant, scene, tests, signals.as_deref(), evaluation, has_orientation, pool)
         .by_corrections
+}
+
+/// [`corrections_errors`] of a learner of run-time size, with its task's plant.
+struct Errors<'s> {
+    learner: &'s Learner<Dyn, Dyn>,
+    tests: &'s [Cylinder],
+    evaluation: &'s EvaluationConfig,
+    has_orientation: bool,
+    pool: Option<&'s rayon::ThreadPool>,
+}
+
+impl SceneUser<'_> for Errors<'_> {
+    type Output = Vec<CorrectionsError>;
+
+    fn with<W: TaskScene>(self, scenes: &[(usize, W)]) -> Vec<CorrectionsError> {
+        let scene = &scenes[0].1;
+        errors_after(
+            self.learner,
+            &scene.plant(),
+            scene,
+            self.tests,
+            self.evaluation,
+            self.has_orientation,
+            self.pool,
+        )
+    }
 }

@@ -168,13 +168,16 @@ mod nan_as_null {
 #[must_use]
 pub fn test_set(experiment: &Experiment) -> Vec<Cylinder> {
     use crate::scene::test_targets;
-    use crate::tasks::Scenes;
-    let e = &experiment.config().evaluation;
-    match experiment.scenes() {
-        Scenes::Book => test_targets(experiment.world(), e),
-        Scenes::Planar(s) => test_targets(&s[0].1, e),
-        Scenes::Urdf(s) => test_targets(&s[0].1, e),
+    /// The test set of a task's scenes: drawn from the first.
+    struct TestSet<'e>(&'e EvaluationConfig);
+    impl crate::tasks::SceneUser<'_> for TestSet<'_> {
+        type Output = Vec<Cylinder>;
+        fn with<W: crate::tasks::TaskScene>(self, scenes: &[(usize, W)]) -> Vec<Cylinder> {
+            test_targets(&scenes[0].1, self.0)
+        }
     }
+    let e = &experiment.config().evaluation;
+    experiment.scenes().with(TestSet(e)).unwrap_or_else(|| test_targets(experiment.world(), e))
 }
 
 /// One test trial's numbers, for summing in test-set order.

@@ -10,7 +10,7 @@ use nested_som::NestedSom;
 
 use crate::checkpoint::{CheckedCheckpoint, Checkpoint};
 use crate::special_end::SpecialEndReport;
-use crate::tasks::{PlanarScene, Scenes, UrdfScene};
+use crate::tasks::{SceneUser, TaskScene};
 use crate::threads::Helpers;
 use crate::train::{Start, Training, reach_only};
 use crate::{Controller, Evaluation, Experiment};
@@ -264,22 +264,31 @@ fn drive_with<'a>(
                 l.train_step(&wrist_plant(w), c, rng)
             })
         }
-        Controller::Dynamic(controller) => match experiment.scenes() {
-            Scenes::Planar(scenes) => {
-                let plant = |s: &'a PlanarScene| s.plant();
-                let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
-                reach_only(&setup, from, every, observer, &mut |l, s, c, rng| {
-                    l.train_step(&s.plant(), c, rng)
-                })
-            }
-            Scenes::Urdf(scenes) => {
-                let plant = |s: &'a UrdfScene| s.plant();
-                let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
-                reach_only(&setup, from, every, observer, &mut |l, s, c, rng| {
-                    l.train_step(&s.plant(), c, rng)
-                })
-            }
-            Scenes::Book => unreachable!("the book's tasks have controllers of fixed size"),
-        },
+        Controller::Dynamic(controller) => {
+            let reach = Reach { experiment, controller, from, every, helpers, snapshots, observer };
+            experiment.scenes().with(reach).expect("a task of run-time size has scenes of its own")
+        }
+    }
+}
+
+/// A run of a task beyond the book's: it only reaches.
+struct Reach<'s, 'a> {
+    experiment: &'a Experiment,
+    controller: &'s local_linear_map::ControllerConfig<nalgebra::Dyn, nalgebra::Dyn>,
+    from: Start,
+    every: Option<usize>,
+    helpers: &'s Helpers<'a>,
+    snapshots: Vec<usize>,
+    observer: &'s mut dyn FnMut(Event<'_>) -> Control,
+}
+
+impl<'a> SceneUser<'a> for Reach<'_, 'a> {
+    type Output = Result<Outcome, RunError>;
+
+    fn with<W: TaskScene>(self, scenes: &'a [(usize, W)]) -> Self::Output {
+        let Self { experiment, controller, from, every, helpers, snapshots, observer } = self;
+        let plant = |s: &'a W| s.plant();
+        let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+        reach_only(&setup, from, every, observer, &mut |l, s, c, rng| l.train_step(&s.plant(), c, rng))
     }
 }

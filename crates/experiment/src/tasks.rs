@@ -9,10 +9,50 @@ mod urdf;
 pub use planar::{Limits, Links, MAX_PLANAR_LINKS, PlanarParams, PlanarPlant, PlanarScene, Region, Sensing};
 pub use urdf::{UrdfParams, UrdfPlant, UrdfScene};
 
-use grasp::World;
+use grasp::{World, WorldPlant};
 use local_linear_map::ConfigError;
+use nalgebra::Dyn;
 
-use crate::{ExperimentConfig, Task};
+use crate::{ExperimentConfig, Scene, Task};
+
+/// A task's checked scene with its plant: all that the training loop, the tests, the
+/// checkpoints and the analyses need of a task beyond the book's.
+pub trait TaskScene: Scene + Send + Sync {
+    /// The task's plant, borrowing the scene.
+    type Plant<'a>: WorldPlant<Dyn, Dyn> + Send + Sync + 'a
+    where
+        Self: 'a;
+
+    /// The task's plant in this scene.
+    fn plant(&self) -> Self::Plant<'_>;
+}
+
+impl TaskScene for PlanarScene {
+    type Plant<'a> = PlanarPlant<'a>;
+
+    fn plant(&self) -> PlanarPlant<'_> {
+        PlanarScene::plant(self)
+    }
+}
+
+impl TaskScene for UrdfScene {
+    type Plant<'a> = UrdfPlant<'a>;
+
+    fn plant(&self) -> UrdfPlant<'_> {
+        UrdfScene::plant(self)
+    }
+}
+
+/// Something done with a task's scenes, whatever the task: one generic method, so that each
+/// use (training, the test set, the errors after K corrections, the analysis) is written once
+/// for every task, and a new task is registered in [`Scenes::with`] alone.
+pub trait SceneUser<'a> {
+    /// What it gives.
+    type Output;
+
+    /// Does it with `scenes`, `(from_step, scene)` in step order.
+    fn with<W: TaskScene>(self, scenes: &'a [(usize, W)]) -> Self::Output;
+}
 
 /// A checked task's scenes, `(from_step, scene)` (one, from step 0: world changes apply to the
 /// book's world only).
@@ -24,6 +64,18 @@ pub enum Scenes {
     Planar(Vec<(usize, PlanarScene)>),
     /// A URDF chain.
     Urdf(Vec<(usize, UrdfScene)>),
+}
+
+impl Scenes {
+    /// `user` done with this task's scenes; `None` for the book's tasks (whose scenes are the
+    /// experiment's worlds).
+    pub fn with<'a, U: SceneUser<'a>>(&'a self, user: U) -> Option<U::Output> {
+        match self {
+            Self::Planar(scenes) => Some(user.with(scenes)),
+            Self::Urdf(scenes) => Some(user.with(scenes)),
+            Self::Book => None,
+        }
+    }
 }
 
 /// Checks the part of `config` that only a task beyond the book's reads, in `world` (checked):

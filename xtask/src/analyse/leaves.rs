@@ -88,3 +88,18 @@ where
     }
     (leaves, points)
 }
+
+/// [`analyse`] of a learner of run-time size, with its task's plant.
+pub(super) struct Dynamic<'s> {
+    pub(super) learner: &'s Learner<nalgebra::Dyn, nalgebra::Dyn>,
+    pub(super) experiment: &'s Experiment,
+    pub(super) h: f64,
+}
+
+impl experiment::tasks::SceneUser<'_> for Dynamic<'_> {
+    type Output = (Vec<LeafReport>, Vec<TestPoint>);
+
+    fn with<W: experiment::tasks::TaskScene>(self, scenes: &[(usize, W)]) -> Self::Output {
+        analyse(self.learner, &scenes[0].1.plant(), self.experiment, self.h)
+    }
+}
