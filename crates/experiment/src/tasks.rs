@@ -1,5 +1,5 @@
 //! The tasks beyond the book's two arms, each in a file of its own: what its part of the
-//! experiment file holds, its check, its [`Scene`](crate::Scene) (where targets come from,
+//! experiment file holds, its check, its [`Scene`] (where targets come from,
 //! what errors are measured against) and its plant. The training loop, the tests, the
 //! checkpoints and the results are the same for every task. docs/tasks.md shows how to add one.
 
