@@ -4,7 +4,7 @@
 //! downstream validates again.
 
 use nalgebra::{DefaultAllocator, Dim, Dyn, OVector, U1};
-use nested_som::{HierarchySpec, Schedule, SharedSlice};
+use nested_som::{CheckedHierarchy, HierarchySpec, Schedule, SharedSlice};
 use serde::{Deserialize, Serialize};
 
 use crate::{ConfigError, Dims, LearningRule, NeighbourTargets, Precision};
@@ -69,7 +69,7 @@ where
     DefaultAllocator: Dims<I, O>,
 {
     params: ControllerParams,
-    hierarchy: HierarchySpec,
+    hierarchy: CheckedHierarchy,
     /// The signal dimension, equal to the hierarchy's input dimension.
     inputs: I,
     /// The number of joints, at least 1, equal to the initial posture's length.
@@ -154,11 +154,15 @@ impl ControllerParams {
         if self.steps == 0 {
             return Err(ConfigError::new("steps", "must be at least 1"));
         }
-        let hierarchy = self.network.hierarchy(input_dim);
-        hierarchy.validate().map_err(|e| {
-            let e = ConfigError::from(e);
-            if e.path == "input_dim" { e } else { e.under("network") }
-        })?;
+        let hierarchy = self
+            .network
+            .hierarchy(input_dim)
+            .check()
+            .and_then(|h| h.with_cutoff(self.network.cutoff))
+            .map_err(|e| {
+                let e = ConfigError::from(e);
+                if e.path == "input_dim" { e } else { e.under("network") }
+            })?;
         for (k, level) in self.network.levels.iter().enumerate() {
             if let LevelInit::Uniform { low, high } = level.init {
                 if !(low.is_finite() && high.is_finite() && low <= high) {
@@ -179,10 +183,6 @@ impl ControllerParams {
         }
         for (k, level) in self.network.levels.iter().enumerate() {
             check_rate(&format!("network.levels[{k}].rate"), level.rate)?;
-        }
-        let c = self.network.cutoff;
-        if !(c.is_finite() && (0.0..1.0).contains(&c)) {
-            return Err(ConfigError::new("network.cutoff", format!("{c} must be in [0, 1)")));
         }
         self.output_rate.validate("output_rate")?;
         check_rate("output_rate", self.output_rate)?;
@@ -281,6 +281,12 @@ where
     /// The nested map's description (input dimension `I`).
     #[must_use]
     pub fn hierarchy(&self) -> &HierarchySpec {
+        self.hierarchy.spec()
+    }
+
+    /// The nested map's description as checked, which the learner's map is built from.
+    #[must_use]
+    pub fn checked_hierarchy(&self) -> &CheckedHierarchy {
         &self.hierarchy
     }
 

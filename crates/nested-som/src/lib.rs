@@ -16,5 +16,5 @@ pub use neighbourhood::{Neighbourhood, NodeWeights};
 pub use persist::{FORMAT_VERSION, SavedNestedSom};
 pub use schedule::Schedule;
 pub use som::NestedSom;
-pub use spec::{HierarchySpec, LevelSpec, MAX_DEPTH, SharedSlice, SpecError};
+pub use spec::{CheckedHierarchy, HierarchySpec, LevelSpec, MAX_DEPTH, SharedSlice, SpecError, check_cutoff};
 pub use winner::Winner;

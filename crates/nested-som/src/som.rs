@@ -4,7 +4,7 @@
 use rand::{Rng, RngExt};
 
 use crate::winner::distance2;
-use crate::{HierarchySpec, Lattice, LevelSpec, MAX_DEPTH, SharedSlice, SpecError};
+use crate::{CheckedHierarchy, HierarchySpec, Lattice, LevelSpec, MAX_DEPTH, SharedSlice, SpecError};
 
 /// One level's state: its lattice and the weights of all its nodes.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,7 +53,14 @@ impl NestedSom {
     /// # Errors
     /// The spec's first problem (see [`HierarchySpec::validate`]).
     pub fn new(spec: &HierarchySpec) -> Result<Self, SpecError> {
-        spec.validate()?;
+        Ok(Self::from_checked(&spec.clone().check()?))
+    }
+
+    /// A hierarchy of a checked description ([`HierarchySpec::check`]) with its cut-off, every
+    /// weight 0, with nothing left to go wrong.
+    #[must_use]
+    pub fn from_checked(checked: &CheckedHierarchy) -> Self {
+        let spec = checked.spec();
         let mut nodes = 1;
         let levels = spec
             .levels
@@ -64,7 +71,7 @@ impl NestedSom {
                 Level { spec: level.clone(), lattice, nodes, weights: vec![0.0; nodes * level.input.len()] }
             })
             .collect();
-        Ok(Self { input_dim: spec.input_dim, levels, cutoff: 0.0 })
+        Self { input_dim: spec.input_dim, levels, cutoff: checked.cutoff() }
     }
 
     /// The hierarchy's description.
@@ -135,10 +142,7 @@ impl NestedSom {
     /// # Errors
     /// If `cutoff` is not finite or not in `[0, 1)`.
     pub fn set_cutoff(&mut self, cutoff: f64) -> Result<(), SpecError> {
-        if !(cutoff.is_finite() && (0.0..1.0).contains(&cutoff)) {
-            return Err(SpecError::new("cutoff", format!("{cutoff} must be in [0, 1)")));
-        }
-        self.cutoff = cutoff;
+        self.cutoff = crate::spec::check_cutoff(cutoff)?;
         Ok(())
     }
 

@@ -97,6 +97,61 @@ impl HierarchySpec {
         }
         Ok(())
     }
+
+    /// Checks the description ([`HierarchySpec::validate`]) and keeps it as the only form a
+    /// [`crate::NestedSom`] is built from without a second check
+    /// ([`crate::NestedSom::from_checked`]).
+    ///
+    /// # Errors
+    /// As [`HierarchySpec::validate`].
+    pub fn check(self) -> Result<CheckedHierarchy, SpecError> {
+        self.validate()?;
+        Ok(CheckedHierarchy { spec: self, cutoff: 0.0 })
+    }
+}
+
+/// A [`HierarchySpec`] that passed [`HierarchySpec::check`], with a checked neighbourhood
+/// cut-off (0 unless [`CheckedHierarchy::with_cutoff`] sets one): made only there, read-only,
+/// so an invalid one cannot exist.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckedHierarchy {
+    spec: HierarchySpec,
+    cutoff: f64,
+}
+
+impl CheckedHierarchy {
+    /// The same hierarchy with the neighbourhood cut-off `cutoff` (see
+    /// [`crate::NestedSom::cutoff`]).
+    ///
+    /// # Errors
+    /// If `cutoff` is not finite or not in `[0, 1)` (path `cutoff`).
+    pub fn with_cutoff(self, cutoff: f64) -> Result<Self, SpecError> {
+        Ok(Self { cutoff: check_cutoff(cutoff)?, ..self })
+    }
+
+    /// The description.
+    #[must_use]
+    pub fn spec(&self) -> &HierarchySpec {
+        &self.spec
+    }
+
+    /// The neighbourhood cut-off, in `[0, 1)`.
+    #[must_use]
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+}
+
+/// Checks a neighbourhood cut-off (see [`crate::NestedSom::cutoff`]): finite and in `[0, 1)`.
+///
+/// # Errors
+/// If it is not, at path `cutoff`.
+pub fn check_cutoff(cutoff: f64) -> Result<f64, SpecError> {
+    if cutoff.is_finite() && (0.0..1.0).contains(&cutoff) {
+        Ok(cutoff)
+    } else {
+        Err(SpecError::new("cutoff", format!("{cutoff} must be in [0, 1)")))
+    }
 }
 
 /// A hierarchy description that does not define a hierarchy, or a saved map that does not

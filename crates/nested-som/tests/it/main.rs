@@ -321,6 +321,26 @@ fn bad_specs_name_the_field() {
 }
 
 #[test]
+fn a_checked_hierarchy_builds_the_map_new_builds_and_keeps_its_cut_off() {
+    let checked = chapter12().check().expect("valid").with_cutoff(0.25).expect("in [0, 1)");
+    assert_eq!(checked.spec(), &chapter12());
+    let som = NestedSom::from_checked(&checked);
+    assert_eq!(som.spec(), chapter12());
+    assert_eq!(som.cutoff(), 0.25);
+    let mut plain = NestedSom::new(&chapter12()).expect("valid");
+    plain.set_cutoff(0.25).expect("in [0, 1)");
+    assert_eq!(som, plain);
+    for bad in [1.0, -0.1, f64::NAN, f64::INFINITY] {
+        let err = chapter12().check().expect("valid").with_cutoff(bad).unwrap_err();
+        assert_eq!(err.path, "cutoff", "{err}");
+        assert_eq!(plain.set_cutoff(bad).unwrap_err(), err);
+    }
+    let mut s = chapter12();
+    s.levels[1].shape = vec![3, 0];
+    assert_eq!(s.clone().check().unwrap_err(), NestedSom::new(&s).unwrap_err());
+}
+
+#[test]
 fn schedules_follow_their_formulas() {
     let e = Schedule::exponential(1.5, 0.3);
     assert_eq!(e.value(0.0), 1.5);
