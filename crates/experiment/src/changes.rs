@@ -307,6 +307,7 @@ mod tests {
             by_corrections: Vec::new(),
             world,
             moves_per_trial: 2.0,
+            total_moves: None,
         }
     }
 

@@ -116,6 +116,9 @@ pub struct Checkpoint {
     /// Steps at which the remedy restarted the schedules.
     #[serde(default)]
     pub restarts: Vec<usize>,
+    /// The special-end rule learned from training's moves so far, for a run that learns it so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observed_end: Option<crate::special_end::ObservedEnd>,
     /// The options the run was started with (set by the caller that writes the checkpoint).
     #[serde(default)]
     pub options: Option<StoredOptions>,

@@ -51,6 +51,11 @@ pub struct Evaluation {
     /// (NaN) in a test no trial of which was carried out, and in tests saved before it was kept.
     #[serde(default = "nan", with = "nan_as_null")]
     pub moves_per_trial: f64,
+    /// Every arm move the run has made before this test: each training step's (the gross and
+    /// the corrective move, [`local_linear_map::Learner::moves`]) and each calibration move;
+    /// the test trials' own are not counted. Absent in tests saved before moves were counted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub total_moves: Option<u64>,
 }
 
 /// For serde: a missing number is NaN.
@@ -394,5 +399,6 @@ where
         by_corrections,
         world: 0,
         moves_per_trial: moves as f64 / n_f,
+        total_moves: Some(learner.moves()),
     }
 }

@@ -37,6 +37,6 @@ pub use run::{
 };
 pub use saved::{SAVED_LEARNER_VERSION, SavedLearner, TaskLearner};
 pub use scene::Scene;
-pub use special_end::{AGREEMENT_AXES, SpecialEndReport, special_end};
+pub use special_end::{AGREEMENT_AXES, ObservedEnd, ObservedFit, SpecialEndReport, special_end};
 pub use summary::{metrics_csv, summary};
 pub use train::MAX_UNSEEN_IN_A_ROW;

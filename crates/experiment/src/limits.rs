@@ -255,10 +255,18 @@ pub fn test_seconds(config: &ExperimentConfig, corrections: usize) -> f64 {
 /// observation.
 #[must_use]
 pub fn calibration_seconds(config: &ExperimentConfig) -> f64 {
-    match config.learner.special_end {
-        grasp::SpecialEnd::Learned { postures } => {
+    match &config.learner.special_end {
+        &grasp::SpecialEnd::Learned { postures } => {
             grasp::max_calibration_moves(postures) as f64 * 3.0 * SECONDS_PER_OBSERVATION
                 + postures as f64 * 30.0 * 400.0 * SECONDS_PER_VALUE
+        }
+        grasp::SpecialEnd::Observed { fits, start_postures } => {
+            grasp::max_calibration_moves(*start_postures) as f64 * 3.0 * SECONDS_PER_OBSERVATION
+                + fits
+                    .iter()
+                    .chain([start_postures])
+                    .map(|&n| n as f64 * 30.0 * 400.0 * SECONDS_PER_VALUE)
+                    .sum::<f64>()
         }
         grasp::SpecialEnd::Book => 0.0,
     }

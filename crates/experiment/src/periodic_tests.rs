@@ -71,6 +71,9 @@ where
     done: mpsc::Receiver<Chunk>,
     /// The step and world of the last test given.
     pub(crate) last: Option<(usize, usize)>,
+    /// Arm moves made before training (a calibration's), added to the learner's own in each
+    /// test's `total_moves`.
+    moves_before: u64,
 }
 
 impl<'s, 'w, W, P, I: Dim, O: Dim> Tests<'s, 'w, W, P, I, O>
@@ -99,7 +102,14 @@ where
             sender,
             done,
             last: None,
+            moves_before: 0,
         }
+    }
+
+    /// The same tests, counting `moves` arm moves made before training in each test's
+    /// `total_moves`.
+    pub(crate) fn with_moves_before(self, moves: u64) -> Self {
+        Self { moves_before: moves, ..self }
     }
 
     /// Tests `learner` in world `index`: at once, or beside training (see [`Tests::collect`]).
@@ -208,6 +218,7 @@ where
         let world = self.worlds[index].world;
         let mut e: Evaluation = summarise(learner, records, world, self.evaluation, self.has_orientation);
         e.world = index;
+        e.total_moves = Some(self.moves_before + learner.moves());
         observer(Event::Evaluated(&e));
         report.evaluations.push(e);
     }

@@ -1,23 +1,27 @@
-//! The phases of a run of the book's arm with gripper, each a function: the special-end
-//! calibration (with its agreement measured beside training), training with its tests, and
-//! the grasp tests after it (the configured strategy, then the direct approach's own training
-//! and grasps if asked). Each phase asks the observer whether it goes on, and a run stopped in
-//! one resumes from the checkpoint at the end of training.
+//! The phases of a run of the book's arm with gripper, each a function: the special-end rule
+//! (a calibration, with its agreement measured beside training; or fitted during training from
+//! the moves it makes anyway, training then running in stages between the fits), training with
+//! its tests, and the grasp tests after it (the configured strategy, then the direct approach's
+//! own training and grasps if asked). Each phase asks the observer whether it goes on, and a
+//! run stopped in one resumes from the checkpoint at the end of training.
 
-use grasp::{Approach, GraspStrategy, GripperPlant, World, grasp_stats_until};
-use local_linear_map::{ControllerConfig, Learner};
-use rand::SeedableRng;
+use std::cell::RefCell;
+
+use grasp::{Approach, EndRule, GraspStrategy, GripperPlant, SpecialEnd, World, grasp_stats_until};
+use local_linear_map::{ControllerConfig, Learner, Plant};
+use nalgebra::{OVector, U5, U8};
 use rand::rngs::ChaCha8Rng;
+use rand::{Rng, SeedableRng};
 
-use crate::special_end::{special_end_rule, with_agreements};
+use crate::special_end::{ObservedEnd, special_end_rule, with_agreements};
 use crate::threads::Helpers;
 use crate::train::{Start, Trained, Training, train};
 use crate::{Control, Evaluation, Event, Experiment, GraspResult, Outcome, RunError, RunOptions, test_set};
 
-/// A run of the arm with gripper: calibration, training, grasp tests.
+/// A run of the arm with gripper: the special-end rule, training, grasp tests.
 pub(crate) fn gripper<'a>(
     experiment: &'a Experiment,
-    controller: &ControllerConfig<nalgebra::U8, nalgebra::U5>,
+    controller: &ControllerConfig<U8, U5>,
     from: Start,
     options: &RunOptions,
     helpers: &Helpers<'a>,
@@ -26,45 +30,44 @@ pub(crate) fn gripper<'a>(
 ) -> Result<Outcome, RunError> {
     let config = experiment.config();
     let (rule, calibration) = special_end_rule(experiment)?;
-    // The rule's agreement with the branch is measured beside training.
-    let (agreed, agreement) = std::sync::mpsc::channel();
-    helpers.give(Box::new(move || {
-        // The receiver waits for it below, unless the run stops first; a panic is passed on there.
-        let ends = std::panic::catch_unwind(|| with_agreements(experiment, rule, calibration));
-        let _ = agreed.send(ends);
-    }));
-    let slide = config.learner.slide;
-    let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
-    let scenes = experiment.worlds();
-    let setup = Training { experiment, controller, scenes, plant: &slid_in, helpers, snapshots };
-    let every = options.checkpoint_every;
-    let trained = match config.learner.training {
-        crate::Training::Reach => train(&setup, from, every, observer, &mut |l, w, c, rng| {
-            l.train_step(&GripperPlant::new(w, slide, rule), c, rng)
-        })?,
-        crate::Training::Approach { gain } => train(&setup, from, every, observer, &mut |l, w, c, rng| {
-            l.train_step_approach(
-                &GripperPlant::new(w, slide, rule),
-                &GripperPlant::new(w, 0.0, rule),
-                gain,
-                c,
-                rng,
-            )
-        })?,
-    };
-    let (mut report, learner, end) = match trained {
-        Trained::Finished(report, learner, end) => (*report, learner, end),
-        Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
-    };
-    let ends = loop {
-        if let Ok(ends) = agreement.try_recv() {
-            break ends;
-        }
-        if !helpers.help() {
-            break agreement.recv().expect("the agreement job sends once");
-        }
-    };
-    report.special_end = Some(Box::new(ends.unwrap_or_else(|panic| std::panic::resume_unwind(panic))));
+    let moves_before = calibration.as_ref().map_or(0, |c| c.moves as u64);
+    let phase =
+        Gripper { experiment, controller, helpers, snapshots, every: options.checkpoint_every, moves_before };
+    let (report, learner, end, special_end) =
+        if let SpecialEnd::Observed { fits, .. } = &config.learner.special_end {
+            let (trained, observed) = phase.observed(fits, rule, from, observer)?;
+            let (report, learner, end) = match trained {
+                Trained::Finished(report, learner, end) => (report, learner, end),
+                Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
+            };
+            let mut ends = with_agreements(experiment, observed.rule, calibration);
+            ends.observed = Some(observed);
+            (report, learner, end, ends)
+        } else {
+            // A rule fixed before training has its agreement with the branch measured beside it.
+            let (agreed, agreement) = std::sync::mpsc::channel();
+            helpers.give(Box::new(move || {
+                // The receiver waits for it below, unless the run stops first; a panic is passed on there.
+                let ends = std::panic::catch_unwind(|| with_agreements(experiment, rule, calibration));
+                let _ = agreed.send(ends);
+            }));
+            let (report, learner, end) = match phase.train(rule, from, None, observer)? {
+                Trained::Finished(report, learner, end) => (report, learner, end),
+                Trained::Stopped(cp) => return Ok(Outcome::Stopped(cp)),
+            };
+            let ends = loop {
+                if let Ok(ends) = agreement.try_recv() {
+                    break ends;
+                }
+                if !helpers.help() {
+                    break agreement.recv().expect("the agreement job sends once");
+                }
+            };
+            (report, learner, end, ends.unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+        };
+    let mut report = *report;
+    let rule = special_end.rule;
+    report.special_end = Some(Box::new(special_end));
     if let Some(strategy) = experiment.grasp() {
         let grasps = Grasps { experiment, controller, strategy, rule, helpers };
         match grasps.run(&learner, report.last().clone(), observer)? {
@@ -75,10 +78,165 @@ pub(crate) fn gripper<'a>(
     Ok(Outcome::Finished(Box::new(report)))
 }
 
+/// The training phase of a run of the arm with gripper: what it trains with.
+struct Gripper<'s, 'a> {
+    experiment: &'a Experiment,
+    controller: &'s ControllerConfig<U8, U5>,
+    helpers: &'s Helpers<'a>,
+    snapshots: Vec<usize>,
+    every: Option<usize>,
+    /// Moves of a calibration before training.
+    moves_before: u64,
+}
+
+/// What a training stage of an observed rule watches: the rule's state and its fits.
+type Watch<'w> = (&'w RefCell<ObservedEnd>, &'w [usize]);
+
+impl<'a> Gripper<'_, 'a> {
+    /// Training (from `from` on) with the special-end rule `rule`, every gripper observation of
+    /// a training move also given to `watch` if there is one.
+    fn train(
+        &self,
+        rule: EndRule,
+        from: Start,
+        watch: Option<Watch<'_>>,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+    ) -> Result<Trained<U8, U5>, RunError> {
+        let (experiment, config) = (self.experiment, self.experiment.config());
+        let slide = config.learner.slide;
+        let slid_in = move |w: &'a World| GripperPlant::new(w, slide, rule);
+        let setup = Training {
+            experiment,
+            controller: self.controller,
+            scenes: experiment.worlds(),
+            plant: &slid_in,
+            helpers: self.helpers,
+            snapshots: self.snapshots.clone(),
+            moves_before: self.moves_before,
+        };
+        match config.learner.training {
+            crate::Training::Reach => train(&setup, from, self.every, observer, &mut |l, w, c, rng| {
+                l.train_step(&Watching { plant: GripperPlant::new(w, slide, rule), watch }, c, rng)
+            }),
+            crate::Training::Approach { gain } => {
+                train(&setup, from, self.every, observer, &mut |l, w, c, rng| {
+                    let slid = Watching { plant: GripperPlant::new(w, slide, rule), watch };
+                    l.train_step_approach(&slid, &GripperPlant::new(w, 0.0, rule), gain, c, rng)
+                })
+            }
+        }
+    }
+
+    /// Training with a rule learned from its own moves: stages between the fits, each from the
+    /// checkpoint the one before stopped at, with the rule of the fits so far (`start`, the
+    /// short calibration's or the book's, before the first). The state of the rule is kept in every checkpoint, so a resumed run
+    /// fits when an unstopped one would. Returns the training and the rule's state at its end.
+    fn observed(
+        &self,
+        fits: &[usize],
+        start: EndRule,
+        mut from: Start,
+        observer: &mut dyn FnMut(Event<'_>) -> Control,
+    ) -> Result<(Trained<U8, U5>, ObservedEnd), RunError> {
+        let fresh = ObservedEnd { rule: start, ..ObservedEnd::default() };
+        let mut end = match &from {
+            Start::Checkpoint(cp) => cp.observed_end.clone().unwrap_or(fresh),
+            Start::Fresh | Start::State(_) => fresh,
+        };
+        loop {
+            let step = match &from {
+                Start::Checkpoint(cp) => cp.learner.step,
+                Start::State(state) => state.step,
+                Start::Fresh => 0,
+            };
+            end.fit_due(fits, step)?;
+            let rule = end.rule;
+            let cell = RefCell::new(end);
+            let mut fit_due = false;
+            let trained = {
+                let mut staged = |e: Event<'_>| match e {
+                    Event::Step(..) => {
+                        if observer(e) == Control::Stop {
+                            return Control::Stop;
+                        }
+                        let state = cell.borrow();
+                        fit_due = state.next_fit(fits).is_some_and(|n| state.samples.len() >= n);
+                        if fit_due { Control::Stop } else { Control::Continue }
+                    }
+                    Event::Checkpoint(cp) => {
+                        let cp =
+                            crate::Checkpoint { observed_end: Some(cell.borrow().clone()), ..cp.clone() };
+                        observer(Event::Checkpoint(&cp.sealed()))
+                    }
+                    Event::Evaluated(_) | Event::Phase(..) => observer(e),
+                };
+                self.train(rule, from, Some((&cell, fits)), &mut staged)?
+            };
+            end = cell.into_inner();
+            match trained {
+                Trained::Stopped(cp) if fit_due => from = Start::Checkpoint(cp),
+                Trained::Stopped(cp) => {
+                    let cp = crate::Checkpoint { observed_end: Some(end), ..*cp };
+                    return Ok((Trained::Stopped(Box::new(cp.sealed())), ObservedEnd::default()));
+                }
+                Trained::Finished(report, learner, cp) => {
+                    let cp = crate::Checkpoint { observed_end: Some(end.clone()), ..*cp };
+                    return Ok((Trained::Finished(report, learner, Box::new(cp)), end));
+                }
+            }
+        }
+    }
+}
+
+/// A gripper plant that also gives every observation of its gripper after a move to an
+/// observed rule's state (the learning step observes each move once through it; with a
+/// slid-out point, the gripper centre is looked at too, drawing its camera noise).
+struct Watching<'p, 'w> {
+    plant: GripperPlant<'p>,
+    watch: Option<Watch<'w>>,
+}
+
+impl Plant<U8, U5> for Watching<'_, '_> {
+    type Target = grasp::Cylinder;
+    type Error = stereo::ObservationError;
+
+    fn target_signal<R: Rng + ?Sized>(
+        &self,
+        target: &Self::Target,
+        rng: &mut R,
+    ) -> Result<OVector<f64, U8>, Self::Error> {
+        self.plant.target_signal(target, rng)
+    }
+
+    fn effector_signal<R: Rng + ?Sized>(
+        &self,
+        joints: &OVector<f64, U5>,
+        rng: &mut R,
+    ) -> Result<OVector<f64, U8>, Self::Error> {
+        let signal = self.plant.effector_signal(joints, rng)?;
+        if let Some((state, fits)) = self.watch {
+            // The rule reads a bar at its centre: a slid-out point is looked past, to the
+            // gripper centre between the lights.
+            if self.plant.slide == 0.0 {
+                state.borrow_mut().watch(joints, &signal, fits);
+            } else if let Ok(centre) =
+                (GripperPlant { slide: 0.0, ..self.plant }).effector_signal(joints, rng)
+            {
+                state.borrow_mut().watch(joints, &centre, fits);
+            }
+        }
+        Ok(signal)
+    }
+
+    fn execute(&self, joints: &mut OVector<f64, U5>) -> bool {
+        self.plant.execute(joints)
+    }
+}
+
 /// The grasp phase of a run: what it tests with.
 struct Grasps<'s, 'a> {
     experiment: &'a Experiment,
-    controller: &'s ControllerConfig<nalgebra::U8, nalgebra::U5>,
+    controller: &'s ControllerConfig<U8, U5>,
     strategy: &'a GraspStrategy,
     rule: grasp::EndRule,
     helpers: &'s Helpers<'a>,
@@ -90,7 +248,7 @@ impl<'a> Grasps<'_, 'a> {
     /// the phase.
     fn run(
         &self,
-        learner: &Learner<nalgebra::U8, nalgebra::U5>,
+        learner: &Learner<U8, U5>,
         network: Evaluation,
         observer: &mut dyn FnMut(Event<'_>) -> Control,
     ) -> Result<Option<Vec<GraspResult>>, RunError> {
@@ -118,6 +276,7 @@ impl<'a> Grasps<'_, 'a> {
                 plant: &centre_in,
                 helpers: self.helpers,
                 snapshots: vec![config.steps],
+                moves_before: 0,
             };
             // Its steps are not the run's: the observer is asked, every step, whether the phase
             // goes on.
@@ -144,7 +303,7 @@ impl<'a> Grasps<'_, 'a> {
     /// phase goes on (`None` if not).
     fn test(
         &self,
-        learner: &Learner<nalgebra::U8, nalgebra::U5>,
+        learner: &Learner<U8, U5>,
         slid: &GripperPlant<'_>,
         approach: Approach,
         network: Evaluation,

@@ -259,7 +259,15 @@ fn drive_with<'a>(
         Controller::Wrist(controller) => {
             let plant = |w: &'a World| wrist_plant(w);
             let scenes = experiment.worlds();
-            let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+            let setup = Training {
+                experiment,
+                controller,
+                scenes,
+                plant: &plant,
+                helpers,
+                snapshots,
+                moves_before: 0,
+            };
             reach_only(&setup, from, every, observer, &mut |l, w, c, rng| {
                 l.train_step(&wrist_plant(w), c, rng)
             })
@@ -288,7 +296,8 @@ impl<'a> SceneUser<'a> for Reach<'_, 'a> {
     fn with<W: TaskScene>(self, scenes: &'a [(usize, W)]) -> Self::Output {
         let Self { experiment, controller, from, every, helpers, snapshots, observer } = self;
         let plant = |s: &'a W| s.plant();
-        let setup = Training { experiment, controller, scenes, plant: &plant, helpers, snapshots };
+        let setup =
+            Training { experiment, controller, scenes, plant: &plant, helpers, snapshots, moves_before: 0 };
         reach_only(&setup, from, every, observer, &mut |l, s, c, rng| l.train_step(&s.plant(), c, rng))
     }
 }

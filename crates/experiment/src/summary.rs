@@ -7,13 +7,14 @@ use std::fmt::Write as _;
 
 use crate::{ExperimentConfig, RunReport};
 
-/// `metrics.csv`: one row per test: step, errors, per-level quantisation errors, failed tests,
+/// `metrics.csv`: one row per test: step, every arm move made so far (`total_moves`), errors, per-level quantisation errors, failed tests,
 /// the world's index (runs with changes) and the errors after K corrections (if reported).
 #[must_use]
 pub fn metrics_csv(report: &RunReport) -> String {
     let depth = report.evaluations.first().map_or(0, |e| e.quantisation.len());
-    let mut s =
-        String::from("step,position_m,position_pct,orientation_deg,gross_position_m,gross_orientation_deg");
+    let mut s = String::from(
+        "step,total_moves,position_m,position_pct,orientation_deg,gross_position_m,gross_orientation_deg",
+    );
     for k in 0..depth {
         let _ = write!(s, ",quantisation_level{k}");
     }
@@ -34,8 +35,9 @@ pub fn metrics_csv(report: &RunReport) -> String {
     for e in &report.evaluations {
         let _ = write!(
             s,
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             e.step,
+            e.total_moves.map_or(String::new(), |m| m.to_string()),
             e.position_m,
             e.position_pct,
             opt(e.orientation_deg),
@@ -96,15 +98,20 @@ pub fn summary(config: &ExperimentConfig, report: &RunReport) -> serde_json::Val
             "rule": match e.rule { grasp::EndRule::Book => "book", grasp::EndRule::Score(_) => "learned" },
             "calibration_moves": e.calibration.map(|c| c.moves),
             "calibration_unseen": e.calibration.map(|c| c.unseen),
+            "learned_from": match (e.calibration.is_some(), e.observed.is_some()) {
+                (true, true) => "calibration, then training moves",
+                (true, false) => "calibration",
+                (false, true) => "training moves",
+                (false, false) => "none",
+            },
+            "fits": e.observed.as_ref().map(|o| &o.fits),
+            "training_moves_watched": e.observed.as_ref().map(|o| o.watched),
             "agreement_with_branch": e.agreement_with_branch,
             "book_agreement_with_branch": e.book_agreement_with_branch,
             "axes": crate::AGREEMENT_AXES,
             "weights": match e.rule { grasp::EndRule::Book => None, grasp::EndRule::Score(s) => Some(s.weights().to_vec()) },
         })),
-        "budget": serde_json::json!({
-            "training_trials": config.steps,
-            "calibration_moves": report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves),
-        }),
+        "budget": budget(config, report),
         "skipped_training_cylinders": report.skipped_steps,
         "adaptation": crate::adaptation(&report.evaluations, &config.changes),
         "schedule_restarts": report.restarts,
@@ -117,5 +124,27 @@ pub fn summary(config: &ExperimentConfig, report: &RunReport) -> serde_json::Val
             },
         })).collect::<Vec<_>>(),
         "config": config,
+    })
+}
+
+/// What the run's learner cost in arm moves (a move: one posture commanded, taken and observed;
+/// the test trials' moves are not counted): `total_moves` and its parts `by_phase`
+/// (`training`: the training steps' gross and corrective moves, those of a run it started from
+/// included; `calibration`: the special-end calibration's), beside `training_trials` and the
+/// calibration's moves as before.
+fn budget(config: &ExperimentConfig, report: &RunReport) -> serde_json::Value {
+    let calibration = report.special_end.as_ref().and_then(|e| e.calibration).map_or(0, |c| c.moves as u64);
+    let training = report.learner.as_ref().and_then(|s| s.moves).or_else(|| {
+        report.evaluations.last().and_then(|e| e.total_moves).map(|m| m.saturating_sub(calibration))
+    });
+    let total = training.map(|t| t + calibration);
+    serde_json::json!({
+        "training_trials": config.steps,
+        "calibration_moves": calibration,
+        "total_moves": total,
+        "by_phase": {
+            "training": training,
+            "calibration": calibration,
+        },
     })
 }

@@ -40,6 +40,8 @@ where
     pub(crate) helpers: &'s Helpers<'w>,
     /// Steps after which the network is kept for the figures, sorted, the last step included.
     pub(crate) snapshots: Vec<usize>,
+    /// Arm moves made before training (a calibration's), counted in each test's `total_moves`.
+    pub(crate) moves_before: u64,
 }
 
 pub(crate) enum Trained<I: Dim, O: Dim>
@@ -82,7 +84,8 @@ pub(crate) fn train<'w, W: Scene, I: Dim, O: Dim, P: WorldPlant<I, O> + Send + S
 where
     DefaultAllocator: Dims<I, O>,
 {
-    let Training { experiment, controller, scenes, plant: plant_in, helpers, snapshots } = setup;
+    let Training { experiment, controller, scenes, plant: plant_in, helpers, snapshots, moves_before } =
+        setup;
     let (experiment, scenes): (&'w Experiment, &'w [(usize, W)]) = (experiment, scenes);
     let config = experiment.config();
     let cylinders: Arc<[Cylinder]> = test_targets(&scenes[0].1, &config.evaluation).into();
@@ -94,7 +97,8 @@ where
             Current { world, plant, signals }
         })
         .collect();
-    let mut tests = Tests::new(helpers, worlds, cylinders, &config.evaluation, config.task.has_orientation());
+    let mut tests = Tests::new(helpers, worlds, cylinders, &config.evaluation, config.task.has_orientation())
+        .with_moves_before(*moves_before);
     let snap = |learner: &Learner<I, O>, report: &mut RunReport| {
         if snapshots.binary_search(&learner.step()).is_ok() {
             report.snapshots.push(Snapshot { step: learner.step(), som: learner.som().clone() });
@@ -170,6 +174,7 @@ where
         unseen_in_a_row: unseen,
         detector,
         restarts: report.restarts.clone(),
+        observed_end: None,
         options: None,
         seal: None,
     };

@@ -13,8 +13,9 @@ pub use local_linear_map::ConfigError;
 pub use plant::{GripperPlant, PostureError, WorldPlant, WristPlant};
 pub use special_end::{
     CALIBRATION_JOINTS, CALIBRATION_MARGIN, CALIBRATION_STEP, Calibration, CalibrationError,
-    MAX_CALIBRATION_POSTURES, REGION_CYLINDERS, SpecialEnd, branch_agreement, branch_agreements, branch_sign,
-    calibrate, max_calibration_moves, on_branch,
+    MAX_CALIBRATION_POSTURES, MAX_FITS, OBSERVED_MARGIN, REGION_CYLINDERS, SpecialEnd, branch_agreement,
+    branch_agreements, branch_sign, calibrate, fit_end_rule, max_calibration_moves, observed_end_sample,
+    on_branch,
 };
 pub use stereo::{EndRule, Orientation};
 pub use strategy::{Approach, GraspOutcome, GraspStats, gain, grasp, grasp_stats, grasp_stats_until};

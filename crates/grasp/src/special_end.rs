@@ -5,7 +5,7 @@
 //! measure of a rule against the branch, `(2r + z).e > 0`.
 
 use kinematics::Joints;
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{SVector, Vector3, Vector4};
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
@@ -14,7 +14,7 @@ use stereo::{EndRule, EndScore, FitError, FitSettings, MIN_FIT_SAMPLES};
 use crate::{ConfigError, World, random_unit_vector};
 
 /// How the special end of a cylinder is chosen: the plain config form.
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum SpecialEnd {
     /// The book's: larger image `y` in camera 2.
@@ -26,7 +26,26 @@ pub enum SpecialEnd {
         /// 1000 do nearly as well.
         postures: usize,
     },
+    /// Learned from the moves training makes anyway, with no move of its own: the arm watches
+    /// its gripper's two lights after every training move ([`observed_end_sample`]); training
+    /// starts with the book's rule, and the rule is fitted again each time the observations
+    /// kept reach the next number of `fits` (increasing), the last fit being the run's rule.
+    Observed {
+        /// Numbers of observations at which the rule is fitted, increasing, each in
+        /// [`MIN_FIT_SAMPLES`, [`MAX_CALIBRATION_POSTURES`]]; at most [`MAX_FITS`] of them.
+        fits: Vec<usize>,
+        /// Postures of a short calibration ([`calibrate`]) whose rule training starts with
+        /// instead of the book's: 0 (none) by default, else at least [`MIN_FIT_SAMPLES`]. The
+        /// first moves of training all lie near the initial posture, so a rule fitted to them
+        /// alone is worse than the book's; a few hundred postures spread over the workspace
+        /// give a rule near the final one before training begins.
+        #[serde(default)]
+        start_postures: usize,
+    },
 }
+
+/// The most fits of an [`SpecialEnd::Observed`] rule.
+pub const MAX_FITS: usize = 16;
 
 /// The most calibration postures accepted.
 pub const MAX_CALIBRATION_POSTURES: usize = 1_000_000;
@@ -38,15 +57,41 @@ impl SpecialEnd {
     /// # Errors
     /// A [`ConfigError`] at `field` (the path of this value in the caller's config).
     pub fn check(&self, field: &str) -> Result<(), ConfigError> {
-        if let Self::Learned { postures } = *self
-            && !(MIN_FIT_SAMPLES..=MAX_CALIBRATION_POSTURES).contains(&postures)
-        {
-            return Err(ConfigError::new(
-                format!("{field}.postures"),
-                format!("{postures} must be in [{MIN_FIT_SAMPLES}, {MAX_CALIBRATION_POSTURES}]"),
-            ));
+        let in_range = |path: String, n: usize| {
+            if (MIN_FIT_SAMPLES..=MAX_CALIBRATION_POSTURES).contains(&n) {
+                Ok(())
+            } else {
+                Err(ConfigError::new(
+                    path,
+                    format!("{n} must be in [{MIN_FIT_SAMPLES}, {MAX_CALIBRATION_POSTURES}]"),
+                ))
+            }
+        };
+        match self {
+            Self::Book => Ok(()),
+            Self::Learned { postures } => in_range(format!("{field}.postures"), *postures),
+            Self::Observed { fits, start_postures } => {
+                if *start_postures != 0 {
+                    in_range(format!("{field}.start_postures"), *start_postures)?;
+                }
+                if fits.is_empty() || fits.len() > MAX_FITS {
+                    return Err(ConfigError::new(
+                        format!("{field}.fits"),
+                        format!("{} fits; from 1 to {MAX_FITS}", fits.len()),
+                    ));
+                }
+                for (i, &n) in fits.iter().enumerate() {
+                    in_range(format!("{field}.fits[{i}]"), n)?;
+                    if i > 0 && n <= fits[i - 1] {
+                        return Err(ConfigError::new(
+                            format!("{field}.fits[{i}]"),
+                            format!("{n} is not above the fit before it ({})", fits[i - 1]),
+                        ));
+                    }
+                }
+                Ok(())
+            }
         }
-        Ok(())
     }
 }
 
@@ -68,6 +113,38 @@ pub const CALIBRATION_JOINTS: [(f64, f64); 5] = [
 pub fn on_branch(phi: &Joints) -> bool {
     let psi = phi[1] + phi[2] + phi[3];
     phi[4].cos() > 0.0 && psi.cos() - 2.0 * psi.sin() >= 0.0
+}
+
+/// Smallest size of `cos(beta2) (cos(psi) - 2 sin(psi))` at which a training move's
+/// observation is kept by [`observed_end_sample`]: nearer the boundary the label could be
+/// either.
+pub const OBSERVED_MARGIN: f64 = 0.05;
+
+/// The special-end observation a move of the arm gives for free: the gripper's signal after
+/// the move, `(v, y)`, with `y` the normalised image vector from one light to the other (the
+/// lights are told apart), and the joint angles it took. The label comes from the joint angles
+/// alone: `cos(beta2) (cos(psi) - 2 sin(psi))`, `psi = theta2 + theta3 + beta1`, is positive
+/// exactly when the normal `n` points to the branch's special end (`(2r + z).n > 0`, the
+/// gripper in front of the shoulder), and negative when `-n` does. Returns `(v, +-y)`, `y`
+/// turned to point to the special end, or `None` within [`OBSERVED_MARGIN`] of the boundary.
+#[must_use]
+pub fn observed_end_sample(phi: &Joints, signal: &SVector<f64, 8>) -> Option<(Vector4<f64>, Vector4<f64>)> {
+    let psi = phi[1] + phi[2] + phi[3];
+    let side = phi[4].cos() * (psi.cos() - 2.0 * psi.sin());
+    if side.is_nan() || side.abs() < OBSERVED_MARGIN || !signal.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let position: Vector4<f64> = signal.fixed_rows::<4>(0).into_owned();
+    let diff: Vector4<f64> = signal.fixed_rows::<4>(4) * side.signum();
+    Some((position, diff))
+}
+
+/// Fits the rule of a set of observations ([`observed_end_sample`]s or a calibration's).
+///
+/// # Errors
+/// As [`EndScore::fit`].
+pub fn fit_end_rule(samples: &[(Vector4<f64>, Vector4<f64>)]) -> Result<EndRule, FitError> {
+    EndScore::fit(samples, &FitSettings::default()).map(EndRule::Score)
 }
 
 /// What a calibration did and found.
@@ -346,6 +423,46 @@ mod tests {
         assert!(cal.moves >= 1000 && cal.moves < 5000, "{} moves", cal.moves);
         let learned = branch_agreement(&world, &cal.rule, 20_000, &mut rng);
         assert!(learned >= 0.97, "learned {learned}");
+    }
+
+    #[test]
+    fn a_training_moves_label_from_its_joints_is_the_branchs_end() {
+        let world = World::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut checked, mut flipped) = (0, 0);
+        for _ in 0..20_000 {
+            let phi = Joints::from_fn(|i, _| {
+                let (lo, hi) = CALIBRATION_JOINTS[i];
+                lo + (hi - lo) * rng.random::<f64>()
+            });
+            let pose = world.arm().forward(&phi);
+            let r = nalgebra::Vector2::new(phi[0].cos(), phi[0].sin());
+            if (pose.centre - world.arm().links().shoulder).xy().dot(&r) <= 0.0 {
+                continue;
+            }
+            let Ok(o) = world.rig().observe_gripper(&pose.centre, &pose.lights, &mut rng) else { continue };
+            let Some((_, diff)) = observed_end_sample(&phi, &o.to_vector()) else { continue };
+            // The turned light vector points to the end the branch calls special.
+            let lights_diff = pose.lights[0] - pose.lights[1];
+            let special = if diff.dot(&o.orientation) > 0.0 { lights_diff } else { -lights_diff };
+            assert_eq!(branch_sign(&world, &pose.centre, &special), 1.0, "{phi:?}");
+            checked += 1;
+            flipped += usize::from(diff.dot(&o.orientation) < 0.0);
+        }
+        assert!(checked > 3000 && flipped > 1000, "{checked} checked, {flipped} turned");
+    }
+
+    #[test]
+    fn observed_fits_must_increase_within_the_bounds() {
+        let ok = |fits: Vec<usize>| SpecialEnd::Observed { fits, start_postures: 0 }.check("s");
+        let start = |n: usize| SpecialEnd::Observed { fits: vec![1000], start_postures: n }.check("s");
+        assert!(start(300).is_ok());
+        assert_eq!(start(10).unwrap_err().path, "s.start_postures");
+        assert!(ok(vec![500, 4000]).is_ok());
+        assert_eq!(ok(vec![]).unwrap_err().path, "s.fits");
+        assert_eq!(ok(vec![500, 500]).unwrap_err().path, "s.fits[1]");
+        assert_eq!(ok(vec![10]).unwrap_err().path, "s.fits[0]");
+        assert_eq!(ok(vec![100; 17]).unwrap_err().path, "s.fits");
     }
 
     #[test]

@@ -77,6 +77,8 @@ where
     output_rate: Schedule,
     /// Training steps taken.
     step: usize,
+    /// Arm moves the training steps made.
+    moves: u64,
     /// `t_max` of the schedules (at least 1).
     steps_total: usize,
     /// A restart of the schedules in effect.
@@ -104,8 +106,7 @@ where
         mut sample_target: impl FnMut(&mut R) -> P::Target,
         rng: &mut R,
     ) -> Result<Self, InitError<P::Error>> {
-        let mut som = NestedSom::new(config.hierarchy()).expect("a checked config holds a valid hierarchy");
-        som.set_cutoff(config.cutoff()).expect("a checked config holds a valid cut-off");
+        let mut som = NestedSom::from_checked(config.checked_hierarchy());
         for (k, init) in config.level_inits().enumerate() {
             match init {
                 LevelInit::Uniform { low, high } => som.init_level_uniform(k, low, high, rng),
@@ -151,14 +152,14 @@ where
                 }
             })
             .with_precision(config.params().precision);
-        Ok(Self::assemble(config, som, maps, 0, None))
+        Ok(Self::assemble(config, som, maps, (0, 0), None))
     }
 
     fn assemble(
         config: &ControllerConfig<I, O>,
         som: NestedSom,
         maps: LocalLinearMaps<I, O>,
-        step: usize,
+        (step, moves): (usize, u64),
         restart: Option<ScheduleRestart>,
     ) -> Self {
         let nb = som.neighbourhood();
@@ -171,6 +172,7 @@ where
             shared: config.shared_slice(),
             output_rate: config.output_rate(),
             step,
+            moves,
             steps_total: config.steps(),
             restart,
             residual: OVector::from_element_generic(config.inputs(), U1, f64::NAN),
@@ -181,7 +183,14 @@ where
     #[must_use]
     pub fn state(&self) -> LearnerState {
         let (phi, matrices) = self.maps.to_flat();
-        LearnerState { som: self.som.clone(), phi, matrices, step: self.step, restart: self.restart }
+        LearnerState {
+            som: self.som.clone(),
+            phi,
+            matrices,
+            step: self.step,
+            moves: Some(self.moves),
+            restart: self.restart,
+        }
     }
 
     /// A learner of `config` in the learned state `state` (see [`Learner::state`]).
@@ -223,7 +232,8 @@ where
         let maps = LocalLinearMaps::from_parts(config.inputs(), config.joints(), state.phi, state.matrices)
             .map_err(|e| ConfigError::new("", e.message))?
             .with_precision(config.params().precision);
-        Ok(Self::assemble(config, som, maps, state.step, state.restart))
+        let moves = state.moves.unwrap_or(2 * state.step as u64);
+        Ok(Self::assemble(config, som, maps, (state.step, moves), state.restart))
     }
 
     /// The nested map.
@@ -242,6 +252,15 @@ where
     #[must_use]
     pub fn step(&self) -> usize {
         self.step
+    }
+
+    /// Arm moves the training steps have made so far: each posture the plant was commanded to,
+    /// took and was observed in (the gross move and the corrective move of each step, and the
+    /// gross move of a step whose effector was then not seen). A test trial's moves are not
+    /// counted here (see [`crate::Trial::moves`]).
+    #[must_use]
+    pub fn moves(&self) -> u64 {
+        self.moves
     }
 
     /// `t_max` of the schedules.

@@ -18,6 +18,11 @@ pub struct LearnerState {
     pub matrices: Vec<f64>,
     /// Training steps taken.
     pub step: usize,
+    /// Arm moves the training steps made (see [`crate::Learner::moves`]); absent in a state
+    /// saved before moves were counted, which is then taken to have made two per step (the
+    /// book's gross and corrective move).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moves: Option<u64>,
     /// The schedules' restart in effect, if any (see [`crate::Learner::restart_schedules`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restart: Option<ScheduleRestart>,

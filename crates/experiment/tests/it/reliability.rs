@@ -233,6 +233,7 @@ fn a_test_with_no_trial_saves_null_and_reads_back_nan() {
             share_carrying_95pct: f64::NAN,
         }],
         world: 0,
+        total_moves: Some(6),
         moves_per_trial: f64::NAN,
     };
     let text = serde_json::to_string(&e).unwrap();

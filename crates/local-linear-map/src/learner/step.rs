@@ -9,7 +9,8 @@ use rand_distr::StandardNormal;
 use super::{Learner, observe_effector, signal};
 use crate::{Dims, NeighbourTargets, Plant, TrialError};
 
-/// A target's signal, the winner, the gross move and the effector's signal after it.
+/// A target's signal, the winner, the gross move and the effector's signal after it. Each
+/// posture the plant is commanded to counts as one move ([`Learner::moves`]), observed or not.
 struct GrossObserved<I: Dim, O: Dim>
 where
     DefaultAllocator: Dims<I, O>,
@@ -52,6 +53,7 @@ where
         if plant.execute(&mut phi_f) {
             dphi = &phi_f - &g.phi_i;
         }
+        self.moves += 1;
         let v_f = observe_effector(plant, self.maps.inputs(), &phi_f, rng)?;
         self.learn(plant, &g.winner, &g.u, &g.v_i, &dphi, &(v_f - &g.v_i));
         Ok(g.leaf)
@@ -93,6 +95,7 @@ where
         if slid.execute(&mut phi_f) {
             dphi = &phi_f - &g.phi_i;
         }
+        self.moves += 1;
         let v_f = observe_effector(slid, inputs, &phi_f, rng)?;
         self.learn(slid, &g.winner, &g.u, &g.v_i, &dphi, &(v_f - &g.v_i));
         Ok(g.leaf)
@@ -101,7 +104,7 @@ where
     /// The first half of a training step: sense the target (`u~`), find the winner, make the
     /// gross move (12.8) and sense the effector after it (`v~_i`), every signal checked finite.
     fn gross_observed<P: Plant<I, O>, R: Rng + ?Sized>(
-        &self,
+        &mut self,
         plant: &P,
         target: &P::Target,
         rng: &mut R,
@@ -111,6 +114,7 @@ where
         let (leaf, phi_i, winner) = self.gross_move(&u);
         let mut phi_i = super::finite(phi_i)?;
         plant.execute(&mut phi_i);
+        self.moves += 1;
         let v_i = observe_effector(plant, inputs, &phi_i, rng)?;
         Ok(GrossObserved { u, leaf, winner, phi_i, v_i })
     }
