@@ -16,6 +16,14 @@
 
     python3 tests/docs/run_commands.py [--links-only] [--keep DIR | --in-place]
 
+3. The numbers a `cargo xtask run` command's comment gives are that run's own, checked against
+   the `summary.json` it wrote (results/NAME-seedS, or its --out) when the command ran:
+   "X % / Y deg after one correction", "X % / Y deg after ten", "X % after one correction",
+   "N moves" (every arm move, `budget.total_moves`), "X % of cylinders grasped end to end"
+   and "transit hits X %", each to the digits it is written with. A comment on such a command
+   that gives degrees, moves or a result in per cent ("X % /", "X % after", "X % of
+   cylinders") in another form fails the check, so a result cannot go unchecked.
+
 With --in-place the commands run in the repository itself, which must then be as a fresh clone
 leaves it: no tracked file changed, no untracked file (ignored build and results folders
 aside; CI's checkout is a fresh clone). Cargo then reuses what CI has built there: a clone at
@@ -27,6 +35,7 @@ command's time is printed, and the longest at the end.
 """
 
 import argparse
+import json
 import os
 import pathlib
 import re
@@ -107,6 +116,58 @@ def shortened(command, comment):
     return shlex.join(words)
 
 
+NUMBER = r"(\d[\d,]*(?:\.\d+)?)"
+# (phrase in a run command's comment, the summary.json values its numbers are), each value a
+# function of the summary; percentages of shares are given in per cent.
+CLAIMS = [
+    (rf"{NUMBER} % / {NUMBER} deg after one correction",
+     [lambda s: s["final"]["position_pct_of_workspace"], lambda s: s["final"]["orientation_deg"]]),
+    (rf"{NUMBER} % / {NUMBER} deg after ten",
+     [lambda s: by_k(s, 10)["position_pct_of_workspace"], lambda s: by_k(s, 10)["orientation_deg"]]),
+    (rf"{NUMBER} % after one correction", [lambda s: s["final"]["position_pct_of_workspace"]]),
+    (rf"{NUMBER} moves", [lambda s: s["budget"]["total_moves"]]),
+    (rf"{NUMBER} % of cylinders grasped end to end",
+     [lambda s: 100 * s["grasps"][0]["stats"]["end_to_end_success_rate"]]),
+    (rf"transit hits {NUMBER} %", [lambda s: 100 * s["grasps"][0]["stats"]["transit_collision_rate"]]),
+]
+
+
+def by_k(summary, k):
+    return next(c for c in summary["final"]["by_corrections"] if c["corrections"] == k)
+
+
+def results_dir(clone, words):
+    """The folder a `cargo xtask run CONFIG [options]` command writes its results to."""
+    if "--out" in words:
+        return clone / words[words.index("--out") + 1]
+    config = words[3] if len(words) > 3 and not words[3].startswith("-") else "configs/chapter12.ron"
+    name = re.search(r'\bname:\s*"([^"]*)"', (clone / config).read_text()).group(1)
+    seed = words[words.index("--seed") + 1] if "--seed" in words else "1"
+    return clone / "results" / f"{name}-seed{seed}"
+
+
+def check_claims(clone, words, comment):
+    """The problems of the numbers in a run command's comment against the run's summary.json;
+    the claims checked."""
+    if words[:3] != ["cargo", "xtask", "run"] or not re.search(r"\d", comment):
+        return [], []
+    summary = json.loads((results_dir(clone, words) / "summary.json").read_text())
+    problems, checked, rest = [], [], comment
+    for pattern, values in CLAIMS:
+        for m in re.finditer(pattern, rest):
+            for written, value in zip(m.groups(), values):
+                digits = len(written.partition(".")[2])
+                actual = value(summary)
+                if f"{actual:,.{digits}f}".replace(",", "") != written.replace(",", ""):
+                    problems.append(f"{written!r} in {m.group(0)!r}: the run gives {actual}")
+            checked.append(m.group(0))
+        rest = re.sub(pattern, "", rest)
+    left = re.findall(rf"{NUMBER} (?:deg|moves)\b|{NUMBER} % (?:/|after|of cylinders)", rest)
+    if left:
+        problems.append(f"numbers not in a checked form: {left} in {comment!r}")
+    return problems, checked
+
+
 def run_all(clone):
     env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target"))
     failures, ran, times = [], set(), []
@@ -142,6 +203,11 @@ def run_all(clone):
         times.append((took, f"[{page}] {run}"))
         if proc.returncode != expected:
             failures.append(f"{page}: {run}: exit {proc.returncode}\n{output[-3000:]}")
+        elif run == command:
+            problems, checked = check_claims(pathlib.Path(clone), words, comment)
+            for c in checked:
+                print(f"[{page}]   checked against its summary.json: {c}", flush=True)
+            failures.extend(f"{page}: {run}: {p}" for p in problems)
     print("the longest commands:")
     for took, what in sorted(times, reverse=True)[:10]:
         print(f"{took:8.1f} s  {what}")

@@ -129,6 +129,7 @@ impl ExperimentConfig {
             precision: l.precision,
             dv_damping: l.dv_damping,
             exploration: l.exploration,
+            hindsight: l.hindsight,
         }
     }
 

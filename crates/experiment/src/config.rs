@@ -112,6 +112,10 @@ pub struct LearnerConfig {
     /// corrective move (0, the book's rule, by default; see `ControllerParams::exploration`).
     #[serde(default)]
     pub exploration: f64,
+    /// Weight of learning from what each training move reached, in `[0, 1]` (0, the book's
+    /// rule, by default; see `ControllerParams::hindsight`).
+    #[serde(default)]
+    pub hindsight: f64,
     /// Posture all outputs `phi` start near, one angle per joint.
     pub initial_posture: Vec<f64>,
     /// Standard deviation of the Gaussian noise added to each initial output angle.
@@ -213,6 +217,20 @@ pub struct FiguresConfig {
     /// Fig. 12.7 with the errors on log axes (the book's is linear).
     #[serde(default)]
     pub log_errors: bool,
+    /// What Fig. 12.7's errors are drawn against: `Steps` (the book's, by default) or `Moves`
+    /// (every arm move of the run, `total_moves` of `metrics.csv`).
+    #[serde(default)]
+    pub against: Against,
+}
+
+/// What a learning curve is drawn against.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Against {
+    /// Training steps.
+    #[default]
+    Steps,
+    /// Every arm move the run made before the test (training moves and a calibration's).
+    Moves,
 }
 
 /// A whole experiment.
@@ -286,6 +304,7 @@ impl ExperimentConfig {
                 min_dv_norm2: 1e-14,
                 dv_damping: 0.0,
                 exploration: 0.0,
+                hindsight: 0.0,
                 initial_posture: vec![0.0, 0.6, -2.0, 1.2, 0.0],
                 posture_noise: 0.1,
                 matrix_std: 0.1,
@@ -304,7 +323,12 @@ impl ExperimentConfig {
                 report_corrections: Vec::new(),
                 correction_gain: CorrectionGain::Unit,
             },
-            figures: FiguresConfig { snapshots: vec![0, 1000], subnet: vec![1, 3, 0], log_errors: false },
+            figures: FiguresConfig {
+                snapshots: vec![0, 1000],
+                subnet: vec![1, 3, 0],
+                log_errors: false,
+                against: Against::Steps,
+            },
             grasp: None,
             schedule_steps: None,
             changes: Vec::new(),

@@ -46,14 +46,10 @@ pub struct Evaluation {
     /// change `i`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub world: usize,
-    /// Mean number of arm moves a test trial made, each sensed: the gross move, the corrective
-    /// moves, and with backtracked corrections every rejected try (and the move back). Absent
-    /// (NaN) in a test no trial of which was carried out, and in tests saved before it was kept.
+    /// Mean arm moves of a test trial (gross, corrective, backtracked tries); NaN if none ran.
     #[serde(default = "nan", with = "nan_as_null")]
     pub moves_per_trial: f64,
-    /// Every arm move the run has made before this test: each training step's (the gross and
-    /// the corrective move, [`local_linear_map::Learner::moves`]) and each calibration move;
-    /// the test trials' own are not counted. Absent in tests saved before moves were counted.
+    /// Every arm move of the run before this test (training's, a calibration's; not the tests').
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub total_moves: Option<u64>,
 }

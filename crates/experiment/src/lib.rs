@@ -25,7 +25,9 @@ pub use check::{Controller, Experiment};
 pub use checkpoint::{
     CHECKPOINT_VERSION, CheckedCheckpoint, Checkpoint, RngState, Seal, StoredOptions, fnv1a,
 };
-pub use config::{EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Remedy, Task, Training};
+pub use config::{
+    Against, EvaluationConfig, ExperimentConfig, FiguresConfig, LearnerConfig, Remedy, Task, Training,
+};
 pub use corrections::corrections_errors;
 pub use evaluate::{CorrectionsError, Evaluation, evaluate, test_set};
 pub use floor::floor;

@@ -231,6 +231,14 @@ impl Plant<U8, U5> for Watching<'_, '_> {
     fn execute(&self, joints: &mut OVector<f64, U5>) -> bool {
         self.plant.execute(joints)
     }
+
+    fn reached_target(
+        &self,
+        joints: &OVector<f64, U5>,
+        effector: &OVector<f64, U8>,
+    ) -> Option<OVector<f64, U8>> {
+        self.plant.reached_target(joints, effector)
+    }
 }
 
 /// The grasp phase of a run: what it tests with.

@@ -51,6 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         precision: local_linear_map::Precision::F64,
         dv_damping: 0.0,
         exploration: 0.0,
+        hindsight: 0.0,
     }
     .check::<nalgebra::U8, nalgebra::U5>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);

@@ -110,6 +110,15 @@ impl Plant<U8, U5> for GripperPlant<'_> {
         let pose = self.arm.forward(joints);
         Ok(self.rig.observe_gripper(&pose.slid_out(self.slide), &pose.lights, rng)?.to_vector())
     }
+
+    /// The gripper's signal is a cylinder's where the special-end rule picks the end its lights
+    /// point to (a cylinder along the gripper normal, centred on the controlled point); else
+    /// none.
+    fn reached_target(&self, _: &SVector<f64, 5>, effector: &SVector<f64, 8>) -> Option<SVector<f64, 8>> {
+        let (position, y) =
+            (effector.fixed_rows::<4>(0).into_owned(), effector.fixed_rows::<4>(4).into_owned());
+        (self.end_rule.sign(&position, &y) > 0.0).then_some(*effector)
+    }
 }
 
 impl WorldPlant<U8, U5> for GripperPlant<'_> {
@@ -161,6 +170,11 @@ impl Plant<U4, U3> for WristPlant<'_> {
         rng: &mut R,
     ) -> Result<Vector4<f64>, ObservationError> {
         self.rig.measure(&self.arm.forward(joints).wrist, rng)
+    }
+
+    /// Every wrist position seen is a target point's signal.
+    fn reached_target(&self, _: &SVector<f64, 3>, effector: &Vector4<f64>) -> Option<Vector4<f64>> {
+        Some(*effector)
     }
 }
 

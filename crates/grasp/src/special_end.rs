@@ -1,17 +1,18 @@
 //! The special-end rule learned from the arm's own observations, with no world truth: a
 //! calibration phase in which the arm visits postures on its documented branch, watches its
 //! gripper's two lights (which it tells apart) and fits a score on image features of a bar
-//! so that a cylinder's special end is the one a gripper on that branch would show. Also the
-//! measure of a rule against the branch, `(2r + z).e > 0`.
+//! so that a cylinder's special end is the one a gripper on that branch would show; and
+//! [`SpecialEnd`], the config's choice among the book's rule, a calibrated one and one learned
+//! from training's own moves (`observed_end.rs`).
 
 use kinematics::Joints;
-use nalgebra::{SVector, Vector3, Vector4};
+use nalgebra::Vector4;
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use stereo::{EndRule, EndScore, FitError, FitSettings, MIN_FIT_SAMPLES};
 
-use crate::{ConfigError, World, random_unit_vector};
+use crate::{ConfigError, World};
 
 /// How the special end of a cylinder is chosen: the plain config form.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -27,8 +28,8 @@ pub enum SpecialEnd {
         postures: usize,
     },
     /// Learned from the moves training makes anyway, with no move of its own: the arm watches
-    /// its gripper's two lights after every training move ([`observed_end_sample`]); training
-    /// starts with the book's rule, and the rule is fitted again each time the observations
+    /// its gripper's two lights after every training move ([`crate::observed_end_sample`]); training
+    /// starts with the book's rule (or a short calibration's), and the rule is fitted again each time the observations
     /// kept reach the next number of `fits` (increasing), the last fit being the run's rule.
     Observed {
         /// Numbers of observations at which the rule is fitted, increasing, each in
@@ -113,38 +114,6 @@ pub const CALIBRATION_JOINTS: [(f64, f64); 5] = [
 pub fn on_branch(phi: &Joints) -> bool {
     let psi = phi[1] + phi[2] + phi[3];
     phi[4].cos() > 0.0 && psi.cos() - 2.0 * psi.sin() >= 0.0
-}
-
-/// Smallest size of `cos(beta2) (cos(psi) - 2 sin(psi))` at which a training move's
-/// observation is kept by [`observed_end_sample`]: nearer the boundary the label could be
-/// either.
-pub const OBSERVED_MARGIN: f64 = 0.05;
-
-/// The special-end observation a move of the arm gives for free: the gripper's signal after
-/// the move, `(v, y)`, with `y` the normalised image vector from one light to the other (the
-/// lights are told apart), and the joint angles it took. The label comes from the joint angles
-/// alone: `cos(beta2) (cos(psi) - 2 sin(psi))`, `psi = theta2 + theta3 + beta1`, is positive
-/// exactly when the normal `n` points to the branch's special end (`(2r + z).n > 0`, the
-/// gripper in front of the shoulder), and negative when `-n` does. Returns `(v, +-y)`, `y`
-/// turned to point to the special end, or `None` within [`OBSERVED_MARGIN`] of the boundary.
-#[must_use]
-pub fn observed_end_sample(phi: &Joints, signal: &SVector<f64, 8>) -> Option<(Vector4<f64>, Vector4<f64>)> {
-    let psi = phi[1] + phi[2] + phi[3];
-    let side = phi[4].cos() * (psi.cos() - 2.0 * psi.sin());
-    if side.is_nan() || side.abs() < OBSERVED_MARGIN || !signal.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    let position: Vector4<f64> = signal.fixed_rows::<4>(0).into_owned();
-    let diff: Vector4<f64> = signal.fixed_rows::<4>(4) * side.signum();
-    Some((position, diff))
-}
-
-/// Fits the rule of a set of observations ([`observed_end_sample`]s or a calibration's).
-///
-/// # Errors
-/// As [`EndScore::fit`].
-pub fn fit_end_rule(samples: &[(Vector4<f64>, Vector4<f64>)]) -> Result<EndRule, FitError> {
-    EndScore::fit(samples, &FitSettings::default()).map(EndRule::Score)
 }
 
 /// What a calibration did and found.
@@ -306,74 +275,13 @@ fn cylinder_region<R: Rng + ?Sized>(world: &World, rng: &mut R) -> Option<(Vecto
     Some((lo - pad, hi + pad))
 }
 
-/// The branch's own choice for a cylinder: `+1` if its end along `+axis` is the one a gripper
-/// on the documented branch shows as special, `(2r + z).axis > 0` with `r` the horizontal unit
-/// vector from the shoulder towards `centre` (`0` on the boundary or above the shoulder).
-#[must_use]
-pub fn branch_sign(world: &World, centre: &nalgebra::Point3<f64>, axis: &Vector3<f64>) -> f64 {
-    let d = centre - world.arm().links().shoulder;
-    let Some(r) = Vector3::new(d.x, d.y, 0.0).try_normalize(1e-12) else {
-        return 0.0;
-    };
-    let s = (2.0 * r + Vector3::z()).dot(axis);
-    if s > 0.0 {
-        1.0
-    } else if s < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
-/// The share of `n` random cylinders of the world (centre uniform in the workspace, axis
-/// uniform on the sphere) whose special end by `rule`, from exact images, is the branch's
-/// ([`branch_sign`]). Cylinders the cameras cannot see are drawn again.
-pub fn branch_agreement<R: Rng + ?Sized>(world: &World, rule: &EndRule, n: usize, rng: &mut R) -> f64 {
-    branch_agreements(world, [rule], n, rng)[0]
-}
-
-/// [`branch_agreement`] of several rules on the same cylinders (each rule's share is the one
-/// [`branch_agreement`] gives from the same generator): the cylinders are drawn and seen once.
-pub fn branch_agreements<R: Rng + ?Sized, const N: usize>(
-    world: &World,
-    rules: [&EndRule; N],
-    n: usize,
-    rng: &mut R,
-) -> [f64; N] {
-    let rig = world.rig();
-    let half = 0.5 * world.cylinder().length;
-    let mut agree = [0usize; N];
-    let mut done = 0usize;
-    let mut draws = 0usize;
-    while done < n && draws < 10 * n.max(1) {
-        draws += 1;
-        let centre = world.workspace().sample(rng);
-        let axis = random_unit_vector(rng);
-        let (Ok(u), Ok(a), Ok(b)) = (
-            rig.project(&centre),
-            rig.project(&(centre + half * axis)),
-            rig.project(&(centre - half * axis)),
-        ) else {
-            continue;
-        };
-        done += 1;
-        let branch = branch_sign(world, &centre, &axis);
-        let bar = a - b;
-        for (count, rule) in agree.iter_mut().zip(rules) {
-            if rule.sign(&u, &bar) == branch {
-                *count += 1;
-            }
-        }
-    }
-    agree.map(|a| a as f64 / done.max(1) as f64)
-}
-
 #[cfg(test)]
 mod tests {
     use rand::SeedableRng;
     use rand::rngs::ChaCha8Rng;
 
     use super::*;
+    use crate::{branch_agreement, branch_agreements, branch_sign};
 
     #[test]
     fn the_joint_test_is_the_normal_test() {
@@ -423,33 +331,6 @@ mod tests {
         assert!(cal.moves >= 1000 && cal.moves < 5000, "{} moves", cal.moves);
         let learned = branch_agreement(&world, &cal.rule, 20_000, &mut rng);
         assert!(learned >= 0.97, "learned {learned}");
-    }
-
-    #[test]
-    fn a_training_moves_label_from_its_joints_is_the_branchs_end() {
-        let world = World::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let (mut checked, mut flipped) = (0, 0);
-        for _ in 0..20_000 {
-            let phi = Joints::from_fn(|i, _| {
-                let (lo, hi) = CALIBRATION_JOINTS[i];
-                lo + (hi - lo) * rng.random::<f64>()
-            });
-            let pose = world.arm().forward(&phi);
-            let r = nalgebra::Vector2::new(phi[0].cos(), phi[0].sin());
-            if (pose.centre - world.arm().links().shoulder).xy().dot(&r) <= 0.0 {
-                continue;
-            }
-            let Ok(o) = world.rig().observe_gripper(&pose.centre, &pose.lights, &mut rng) else { continue };
-            let Some((_, diff)) = observed_end_sample(&phi, &o.to_vector()) else { continue };
-            // The turned light vector points to the end the branch calls special.
-            let lights_diff = pose.lights[0] - pose.lights[1];
-            let special = if diff.dot(&o.orientation) > 0.0 { lights_diff } else { -lights_diff };
-            assert_eq!(branch_sign(&world, &pose.centre, &special), 1.0, "{phi:?}");
-            checked += 1;
-            flipped += usize::from(diff.dot(&o.orientation) < 0.0);
-        }
-        assert!(checked > 3000 && flipped > 1000, "{checked} checked, {flipped} turned");
     }
 
     #[test]

@@ -58,6 +58,18 @@ pub struct ControllerParams {
     /// it, so without exploration a leaf never learns the directions its own moves cannot show.
     #[serde(default)]
     pub exploration: f64,
+    /// Weight, in `[0, 1]`, of learning from what each training move reached: the posture of the
+    /// gross and of the corrective move, and the signal observed there, are an exact pair of a
+    /// target the plant accepts as one ([`crate::Plant::reached_target`]), so each moves the
+    /// outputs of that signal's winner and its neighbours toward that posture (12.11, at this
+    /// weight times the output rate, the weight falling linearly to 0 as the output schedules
+    /// run out; the map's weights and matrices are not moved). 0 (the book's rule, off) by
+    /// default. Why: it learns from two more samples a step, with no move of its own; it falls
+    /// off because what a move reaches is a slightly different target from a presented one
+    /// (the lights' image vector is not the cylinder's), which matters once the errors are
+    /// small.
+    #[serde(default)]
+    pub hindsight: f64,
 }
 
 /// A checked [`ControllerParams`] for signals of dimension `I` and `O` joints (each `Const`
@@ -251,6 +263,9 @@ impl ControllerParams {
                 ),
             ));
         }
+        if !(self.hindsight.is_finite() && (0.0..=1.0).contains(&self.hindsight)) {
+            return Err(ConfigError::new("hindsight", format!("{} must be in [0, 1]", self.hindsight)));
+        }
         let initial_posture = OVector::<f64, O>::from_column_slice_generic(joints, U1, &self.initial_posture);
         Ok(ControllerConfig { params: self, hierarchy, inputs, joints, initial_posture })
     }
@@ -347,6 +362,12 @@ where
     #[must_use]
     pub fn exploration(&self) -> f64 {
         self.params.exploration
+    }
+
+    /// Weight of learning from what each training move reached (0: off).
+    #[must_use]
+    pub fn hindsight(&self) -> f64 {
+        self.params.hindsight
     }
 
     /// Training steps, `t_max` of the schedules (at least 1).

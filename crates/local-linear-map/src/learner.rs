@@ -72,6 +72,8 @@ where
     rule: LearningRule,
     /// Standard deviation of the noise on a training step's corrective move (0: none drawn).
     exploration: f64,
+    /// Weight of learning from what each training move reached (0: off).
+    hindsight: f64,
     /// Which level's weights a shared component of a reference point takes.
     shared: SharedSlice,
     output_rate: Schedule,
@@ -169,6 +171,7 @@ where
             nb,
             rule: config.rule(),
             exploration: config.exploration(),
+            hindsight: config.hindsight(),
             shared: config.shared_slice(),
             output_rate: config.output_rate(),
             step,

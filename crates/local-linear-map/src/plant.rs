@@ -72,6 +72,18 @@ where
         let _ = joints;
         false
     }
+
+    /// The signal of the target that posture `joints`, in which the effector was sensed as
+    /// `effector`, reaches exactly, if the plant takes it for one (for learning from what a
+    /// move reached: `ControllerParams::hindsight`). `None` by default: no such target.
+    fn reached_target(
+        &self,
+        joints: &OVector<f64, O>,
+        effector: &OVector<f64, I>,
+    ) -> Option<OVector<f64, I>> {
+        let _ = (joints, effector);
+        None
+    }
 }
 
 impl<I: Dim, O: Dim, P: Plant<I, O> + ?Sized> Plant<I, O> for &P
@@ -99,5 +111,13 @@ where
 
     fn execute(&self, joints: &mut OVector<f64, O>) -> bool {
         (**self).execute(joints)
+    }
+
+    fn reached_target(
+        &self,
+        joints: &OVector<f64, O>,
+        effector: &OVector<f64, I>,
+    ) -> Option<OVector<f64, I>> {
+        (**self).reached_target(joints, effector)
     }
 }

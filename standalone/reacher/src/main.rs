@@ -126,6 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         precision: local_linear_map::Precision::F64,
         dv_damping: 0.0,
         exploration: 0.0,
+        hindsight: 0.0,
     };
     let config = params.check::<U4, U3>()?;
     let mut rng = ChaCha8Rng::seed_from_u64(11);

@@ -9,12 +9,47 @@ use crate::svg::{COLOURS, Panel, Svg, decades};
 pub(crate) const PUBLISHED: [(&str, f64, f64); 2] =
     [("the book (1992)", 0.6, 1.7), ("the 1990 paper", 0.3, 3.8)];
 
-/// Both errors of every run against training steps, on log axes, one colour per run, the
-/// published values dashed. `None` if no run has a test.
-pub(crate) fn error_curves(runs: &[RunFolder]) -> Option<String> {
-    let pos: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| r.metrics.series("step", "position_pct")).collect();
-    let ori: Vec<Vec<(f64, f64)>> =
-        runs.iter().map(|r| r.metrics.series("step", "orientation_deg")).collect();
+/// What the error curves are drawn against: a column of `metrics.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Against {
+    /// Training steps (`step`).
+    Steps,
+    /// Every arm move of the run (`total_moves`: the training steps' two each and a
+    /// calibration's).
+    Moves,
+}
+
+impl Against {
+    fn column(self) -> &'static str {
+        match self {
+            Self::Steps => "step",
+            Self::Moves => "total_moves",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Self::Steps => "learning steps",
+            Self::Moves => "total arm moves",
+        }
+    }
+
+    /// Where the book's values stand: after its 10,000 steps, 20,000 moves.
+    fn published_at(self) -> &'static str {
+        match self {
+            Self::Steps => "after 10,000 steps",
+            Self::Moves => "after 10,000 steps (20,000 moves)",
+        }
+    }
+}
+
+/// Both errors of every run against training steps or total moves, on log axes, one colour per
+/// run, the published values dashed. `None` if no run has a test (against moves: a test that
+/// counted them).
+pub(crate) fn error_curves(runs: &[RunFolder], against: Against) -> Option<String> {
+    let x = against.column();
+    let pos: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| r.metrics.series(x, "position_pct")).collect();
+    let ori: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| r.metrics.series(x, "orientation_deg")).collect();
     if pos.iter().all(Vec::is_empty) {
         return None;
     }
@@ -35,7 +70,7 @@ pub(crate) fn error_curves(runs: &[RunFolder]) -> Option<String> {
             let (a, b) = (panel.map(0.0, v.log10()), panel.map(steps, v.log10()));
             svg.dashed(a, b, if j == 0 { "#000000" } else { "#888888" }, 1.2);
         }
-        panel.log_y_axes(&mut svg, "learning steps", label, title);
+        panel.log_y_axes(&mut svg, against.label(), label, title);
     };
     let pos_book: Vec<f64> = PUBLISHED.iter().map(|p| p.1).collect();
     draw(0.0, &pos, &pos_book, "positioning error (%)", "positioning error (% of workspace length)");
@@ -51,12 +86,12 @@ pub(crate) fn error_curves(runs: &[RunFolder]) -> Option<String> {
     }
     for (j, (label, _, _)) in PUBLISHED.iter().enumerate() {
         svg.dashed((left, y - 4.0), (left + 24.0, y - 4.0), if j == 0 { "#000000" } else { "#888888" }, 1.2);
-        svg.text((left + 30.0, y), &format!("{label}, after 10,000 steps"), 11.0, "start", 0.0);
+        svg.text((left + 30.0, y), &format!("{label}, {}", against.published_at()), 11.0, "start", 0.0);
         y += 16.0;
     }
     svg.text(
         (left + panels * (w + gap) / 2.0 - gap / 2.0, 20.0),
-        "Mean test errors against training steps, every run of this report",
+        &format!("Mean test errors against {}, every run of this report", against.label()),
         14.0,
         "middle",
         0.0,

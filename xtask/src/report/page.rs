@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use serde_json::Value;
 
 use super::book::describe;
-use super::chart::{PUBLISHED, error_curves, sweep_cells};
+use super::chart::{Against, PUBLISHED, error_curves, sweep_cells};
 use super::{RunFolder, Spread, SweepFolder};
 
 /// The page of `runs` and `sweeps`.
@@ -23,12 +23,21 @@ pub(crate) fn page(runs: &[RunFolder], sweeps: &[SweepFolder]) -> String {
     if !runs.is_empty() {
         beside_the_book(&mut h, runs);
         runs_table(&mut h, runs);
-        if let Some(svg) = error_curves(runs) {
+        if let Some(svg) = error_curves(runs, Against::Steps) {
             h.push_str("<h2>Error curves</h2>\n<figure>");
             h.push_str(&svg);
             h.push_str(
                 "<figcaption>Every run's tests against training steps (log scale), the published \
                  values after 10,000 steps dashed.</figcaption></figure>\n",
+            );
+        }
+        if let Some(svg) = error_curves(runs, Against::Moves) {
+            h.push_str("<figure>");
+            h.push_str(&svg);
+            h.push_str(
+                "<figcaption>The same tests against every arm move the run had made (training moves \
+                 and any calibration's; test trials not counted): what each error cost. The book's \
+                 values stand after its 20,000 moves.</figcaption></figure>\n",
             );
         }
         grasps(&mut h, runs);
@@ -132,7 +141,7 @@ fn beside_the_book(h: &mut String, runs: &[RunFolder]) {
 fn runs_table(h: &mut String, runs: &[RunFolder]) {
     h.push_str(
         "<h2>Runs</h2>\n<div class=\"wide\"><table>\n<tr><th class=\"l\">folder</th><th class=\"l\">experiment</th><th>seed</th>\
-         <th>steps</th><th>positioning (%)</th><th>positioning (m)</th><th>orientation (deg)</th>\
+         <th>steps</th><th>total moves</th><th>positioning (%)</th><th>positioning (m)</th><th>orientation (deg)</th>\
          <th>gross positioning (%)</th><th>failed tests</th><th>wall time (s)</th></tr>\n",
     );
     for (name, group) in by_experiment(runs) {
@@ -144,11 +153,12 @@ fn runs_table(h: &mut String, runs: &[RunFolder]) {
                 });
             let _ = writeln!(
                 h,
-                "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 esc(&r.dir.display().to_string()),
                 esc(name),
                 num(r.number("/seed"), 0),
                 num(r.number("/steps"), 0),
+                num(r.number("/budget/total_moves"), 0),
                 num(r.number("/final/position_pct_of_workspace"), 3),
                 num(r.number("/final/position_m"), 5),
                 num(r.number("/final/orientation_deg"), 3),
@@ -164,7 +174,7 @@ fn runs_table(h: &mut String, runs: &[RunFolder]) {
             };
             let _ = writeln!(
                 h,
-                "<tr class=\"mean\"><td class=\"l\">mean &plusmn; sd ({} seeds)</td><td class=\"l\">{}</td><td></td><td></td><td>{}</td><td>{}</td><td>{}</td><td></td><td></td><td>{}</td></tr>",
+                "<tr class=\"mean\"><td class=\"l\">mean &plusmn; sd ({} seeds)</td><td class=\"l\">{}</td><td></td><td></td><td></td><td>{}</td><td>{}</td><td>{}</td><td></td><td></td><td>{}</td></tr>",
                 group.len(),
                 esc(name),
                 spread(s("/final/position_pct_of_workspace"), 3),
@@ -174,7 +184,7 @@ fn runs_table(h: &mut String, runs: &[RunFolder]) {
             );
             let _ = writeln!(
                 h,
-                "<tr><td class=\"l\">min&ndash;max</td><td class=\"l\">{}</td><td></td><td></td><td>{}</td><td>{}</td><td>{}</td><td></td><td></td><td></td></tr>",
+                "<tr><td class=\"l\">min&ndash;max</td><td class=\"l\">{}</td><td></td><td></td><td></td><td>{}</td><td>{}</td><td>{}</td><td></td><td></td><td></td></tr>",
                 esc(name),
                 range("/final/position_pct_of_workspace", 3),
                 range("/final/position_m", 5),

@@ -134,7 +134,7 @@ fn a_damaged_checkpoint_is_refused() {
     assert!(stderr(&o).contains("checkpoint.json:1:"), "{}", stderr(&o));
     // Any edit is refused: the step, a weight, the config, the version.
     let edits = [
-        ("\"step\":20}", "\"step\":19}", "edited or damaged"),
+        ("\"step\":20,", "\"step\":19,", "edited or damaged"),
         ("\"seed\":1,", "\"seed\":2,", "edited or damaged"),
         (
             "\"format_version\":4",

@@ -15,7 +15,7 @@ fn the_same_seed_gives_byte_identical_metrics() {
     let read = |dir: &str, f: &str| std::fs::read(Path::new(dir).join(f)).unwrap();
     assert_eq!(read(&a, "metrics.csv"), read(&b, "metrics.csv"));
     let csv = String::from_utf8(read(&a, "metrics.csv")).unwrap();
-    assert!(csv.starts_with("step,position_m,position_pct,orientation_deg,"));
+    assert!(csv.starts_with("step,total_moves,position_m,position_pct,orientation_deg,"));
     assert_eq!(csv.lines().count(), 1 + 6, "header and tests at steps 0, 100, ..., 500");
     let summary: serde_json::Value = serde_json::from_slice(&read(&a, "summary.json")).unwrap();
     assert_eq!(summary["seed"], 7);
@@ -151,9 +151,17 @@ fn a_beyond_run_reports_errors_by_corrections_and_feedback_draws_them() {
     }
     let ends = &summary["special_end"];
     assert_eq!(ends["rule"], "learned");
-    assert!(ends["agreement_with_branch"].as_f64().unwrap() > 0.97, "{ends}");
-    assert!(ends["calibration_moves"].as_u64().unwrap() >= 10_000);
+    // A start of 200 calibration postures (measured: 96 %); 1000 steps watch 2000 moves, short
+    // of the first fit to training's own moves.
+    assert!(ends["agreement_with_branch"].as_f64().unwrap() > 0.95, "{ends}");
+    assert_eq!(ends["fits"], serde_json::json!([]));
+    assert_eq!(ends["training_moves_watched"], 2000);
+    assert_eq!(ends["learned_from"], "calibration, then training moves");
+    let calibration = ends["calibration_moves"].as_u64().unwrap();
+    assert!((200..1000).contains(&calibration), "{ends}");
     assert_eq!(summary["budget"]["calibration_moves"], ends["calibration_moves"]);
+    assert_eq!(summary["budget"]["by_phase"]["training"], 2000);
+    assert_eq!(summary["budget"]["total_moves"], calibration + 2000);
     let csv = std::fs::read_to_string(Path::new(&out).join("metrics.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.ends_with(",position_pct_k10,orientation_deg_k10,median_position_pct_k10"), "{header}");

@@ -299,6 +299,11 @@ impl Plant<Dyn, Dyn> for PlanarPlant<'_> {
     fn execute(&self, joints: &mut DVector<f64>) -> bool {
         clamp(joints.as_mut_slice(), self.scene.chain.limits())
     }
+
+    /// Every hand position sensed is a target point's signal.
+    fn reached_target(&self, _: &DVector<f64>, effector: &DVector<f64>) -> Option<DVector<f64>> {
+        Some(effector.clone())
+    }
 }
 
 /// Clamps `q` into `limits` (one `(low, high)` a joint); whether anything changed.

@@ -261,6 +261,14 @@ impl Plant<Dyn, Dyn> for UrdfPlant<'_> {
     fn execute(&self, joints: &mut DVector<f64>) -> bool {
         super::planar::clamp(joints.as_mut_slice(), self.scene.chain.limits())
     }
+
+    /// The tool's signal is a cylinder's where the book's rule picks the end its tool axis
+    /// points to; else none.
+    fn reached_target(&self, _: &DVector<f64>, effector: &DVector<f64>) -> Option<DVector<f64>> {
+        let position = nalgebra::Vector4::from_column_slice(&effector.as_slice()[..4]);
+        let y = nalgebra::Vector4::from_column_slice(&effector.as_slice()[4..]);
+        (EndRule::Book.sign(&position, &y) > 0.0).then(|| effector.clone())
+    }
 }
 
 impl WorldPlant<Dyn, Dyn> for UrdfPlant<'_> {

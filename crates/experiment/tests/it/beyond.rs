@@ -148,3 +148,20 @@ fn a_calibration_is_counted_in_every_tests_moves() {
     assert!(csv.starts_with("step,total_moves,"), "{csv}");
     assert!(csv.lines().last().unwrap().starts_with(&format!("400,{},", calibration + 800)), "{csv}");
 }
+
+#[test]
+fn hindsight_learns_more_from_the_same_moves() {
+    let mut c = short(config("beyond"), 800, 300);
+    c.learner.special_end = SpecialEnd::Book;
+    let plain = run(&checked(&c), &mut |_| {}).unwrap();
+    c.learner.hindsight = 1.0;
+    let hindsight = run(&checked(&c), &mut |_| {}).unwrap();
+    // The same moves: two a step, none of its own.
+    assert_eq!(hindsight.last().total_moves, Some(1600));
+    assert_eq!(plain.last().total_moves, Some(1600));
+    // Measured (1000 test cylinders): 4.7 % against 7.7 % of the workspace after 800 steps.
+    let (p, h) = (plain.last().position_pct, hindsight.last().position_pct);
+    assert!(h < 0.75 * p, "hindsight {h} %, without {p} %");
+    c.learner.hindsight = 1.5;
+    assert!(experiment::ExperimentConfig::check(c).is_err_and(|e| e.path == "learner.hindsight"));
+}

@@ -5,7 +5,7 @@ use experiment::{
     run_with_options,
 };
 use grasp::{Cylinder, GripperPlant, TrialError, World};
-use local_linear_map::{Learner, Plant};
+use local_linear_map::{Learner, LearnerState, Plant};
 use nalgebra::SVector;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
@@ -200,7 +200,14 @@ fn nan_and_infinity_never_enter_the_network() {
         assert_eq!(learner.train_step(&bad, &c, &mut rng), Err(TrialError::NotFinite));
         assert_eq!(learner.train_step_approach(&bad, &bad, 0.5, &c, &mut rng), Err(TrialError::NotFinite));
         assert!(learner.trial(&bad, &c, 1, &mut rng).is_err());
-        assert_eq!(learner.state(), before, "nothing learned from a degenerate signal");
+        // The moves made before a signal turned out degenerate are counted; nothing is learned.
+        let after = learner.state();
+        assert!(after.moves >= before.moves);
+        assert_eq!(
+            LearnerState { moves: before.moves, ..after },
+            before,
+            "nothing learned from a degenerate signal"
+        );
     }
     // A cylinder seen edge-on in both cameras (its axis through both camera centres) is not
     // seen, and is skipped.

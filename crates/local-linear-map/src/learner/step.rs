@@ -55,7 +55,9 @@ where
         }
         self.moves += 1;
         let v_f = observe_effector(plant, self.maps.inputs(), &phi_f, rng)?;
-        self.learn(plant, &g.winner, &g.u, &g.v_i, &dphi, &(v_f - &g.v_i));
+        self.learn(plant, &g.winner, &g.u, &g.v_i, &dphi, &(&v_f - &g.v_i));
+        self.hindsight(plant, &g.phi_i, &g.v_i);
+        self.hindsight(plant, &phi_f, &v_f);
         Ok(g.leaf)
     }
 
@@ -97,7 +99,9 @@ where
         }
         self.moves += 1;
         let v_f = observe_effector(slid, inputs, &phi_f, rng)?;
-        self.learn(slid, &g.winner, &g.u, &g.v_i, &dphi, &(v_f - &g.v_i));
+        self.learn(slid, &g.winner, &g.u, &g.v_i, &dphi, &(&v_f - &g.v_i));
+        self.hindsight(slid, &g.phi_i, &g.v_i);
+        self.hindsight(slid, &phi_f, &v_f);
         Ok(g.leaf)
     }
 
@@ -151,6 +155,38 @@ where
         }
         self.step += 1;
     }
+    /// Learning from what a move reached (the config's `hindsight` above 0): the posture `phi`
+    /// reached the signal `v`; if the plant takes that for a target's signal `u`, the outputs of
+    /// `u`'s winner `s` and its neighbours move toward `phi* = phi - A_s (u - w_s)`, the output
+    /// whose gross move (12.8) is `phi` (12.11 at `hindsight (1 - t)` times the output rate, `t`
+    /// the output schedules' progress, with the step's neighbour targets). The map's weights and
+    /// the matrices stay.
+    fn hindsight<P: Plant<I, O>>(&mut self, plant: &P, phi: &OVector<f64, O>, v: &OVector<f64, I>) {
+        if self.hindsight <= 0.0 {
+            return;
+        }
+        let Some(u) = plant.reached_target(phi, v).filter(|u| u.iter().all(|x| x.is_finite())) else {
+            return;
+        };
+        let winner = self.som.winner(u.as_slice());
+        let leaf = winner.leaf();
+        let mut centre = OVector::<f64, I>::zeros_generic(self.maps.inputs(), U1);
+        self.som.prototype_into_by(leaf, centre.as_mut_slice(), self.shared);
+        let estimate = crate::Estimate { phi: phi - self.maps.times(leaf, &(&u - &centre)), a: None };
+        let (weights, outputs) = self.progresses();
+        self.som.prepare_split(&winner, weights, outputs, &mut self.nb);
+        let rate = self.hindsight * (1.0 - outputs).max(0.0) * self.output_rate.value(outputs);
+        match self.rule.neighbour_targets {
+            NeighbourTargets::Plain => self.maps.adapt(&estimate, self.nb.outputs(), rate),
+            NeighbourTargets::Shifted => {
+                let (som, shared) = (&self.som, self.shared);
+                self.maps.adapt_shifted(&estimate, leaf, &centre, self.nb.outputs(), rate, |r, out| {
+                    som.prototype_into_by(r, out, shared);
+                });
+            }
+        }
+    }
+
     /// Adds the exploration noise to the corrective move `dphi`: a Gaussian of the config's
     /// `exploration` on each joint, drawn from `rng` in joint order; nothing drawn when it is 0.
     fn explore<R: Rng + ?Sized>(&self, dphi: &mut OVector<f64, O>, rng: &mut R) {

@@ -103,6 +103,7 @@ fn chain_params(chain: &Chain, steps: usize) -> ControllerParams {
         precision: Precision::F64,
         dv_damping: 1e-4,
         exploration: 0.03,
+        hindsight: 0.0,
     }
 }
 

@@ -3,7 +3,8 @@
 //! and plants that cannot sense or give non-finite signals.
 
 use local_linear_map::{
-    ControllerParams, InitError, Learner, LevelInit, LevelParams, NetworkParams, Plant, TrialError,
+    ControllerParams, InitError, Learner, LearnerState, LevelInit, LevelParams, NetworkParams, Plant,
+    TrialError,
 };
 use nalgebra::{Point2, SVector, U2, Vector2};
 use nested_som::Schedule;
@@ -80,6 +81,7 @@ pub(crate) fn params(steps: usize) -> ControllerParams {
         precision: local_linear_map::Precision::F64,
         dv_damping: 0.0,
         exploration: 0.0,
+        hindsight: 0.0,
     }
 }
 
@@ -224,7 +226,10 @@ fn non_finite_signals_teach_nothing() {
         Err(TrialError::TargetUnseen("blind"))
     );
     assert!(learner.trial(&broken, &t, 1, &mut rng).is_err());
-    assert_eq!(learner.state(), before);
+    // The broken plant's gross move was made (and counted); nothing else changed.
+    let after = learner.state();
+    assert_eq!(after.moves, before.moves.map(|m| m + 1));
+    assert_eq!(LearnerState { moves: before.moves, ..after }, before);
 }
 
 #[test]
