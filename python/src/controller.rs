@@ -136,6 +136,13 @@ impl Controller {
         self.learner.step()
     }
 
+    /// Moves of the arm training has made: each posture commanded and observed (two a step, the
+    /// gross move alone when its effector was not seen).
+    #[getter]
+    fn moves(&self) -> u64 {
+        self.learner.moves()
+    }
+
     /// Number of leaves (local linear maps).
     #[getter]
     fn leaf_count(&self) -> usize {

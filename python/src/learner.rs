@@ -81,6 +81,7 @@ pub(crate) trait AnyLearner: Send + Sync {
     /// Whether the dimensions are fixed at compile time (`Const`) rather than `Dyn`.
     fn fixed_size(&self) -> bool;
     fn step(&self) -> usize;
+    fn moves(&self) -> u64;
     fn leaves(&self) -> usize;
     fn train_step(&mut self, target: &[f64], effector: Effector<'_>, rng: &mut ChaCha8Rng)
     -> PyResult<usize>;
@@ -111,6 +112,9 @@ where
     }
     fn step(&self) -> usize {
         Learner::step(self)
+    }
+    fn moves(&self) -> u64 {
+        Learner::moves(self)
     }
     fn leaves(&self) -> usize {
         self.som().leaf_count()

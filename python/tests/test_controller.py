@@ -51,10 +51,12 @@ def test_save_and_load_resume_exactly(arm, tmp_path):
     part.train(targets[:150], arm.hand, 150)
     part.save(tmp_path / "c.json")
     back = vm.Controller.load(tmp_path / "c.json")
+    assert back.moves == part.moves == 300, "two moves a step, saved and loaded"
     back.train(targets[150:], arm.hand, 250)
     probe = arm.targets(20, seed=7)
     for t in probe:
         assert np.array_equal(whole.gross_move(t)[1], back.gross_move(t)[1])
+    assert back.moves == whole.moves == 800
 
 
 def test_errors_reach_python(arm):

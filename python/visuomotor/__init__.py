@@ -439,6 +439,13 @@ class Controller:
         return self._c.step
 
     @property
+    def moves(self) -> int:
+        """Moves of the arm training has made, each a posture commanded and observed: two a
+        step (the gross and the corrective move), one for a step whose effector was then not
+        seen. Saved and loaded with the controller."""
+        return self._c.moves
+
+    @property
     def leaf_count(self) -> int:
         """Number of local linear maps."""
         return self._c.leaf_count
